@@ -5,7 +5,9 @@
 //! siams ltl progress FORMULA --trace TRACE     progress it along a finite trace (JSON)
 //! siams ltl dfa FORMULA [--dot]                its progression automaton (JSON or Graphviz)
 //! siams ltl sample --sampler NAME [--props …]  draw tasks from an LTL2Action sampler
+//! siams env render --env nav|arm --out F.png   draw an environment (agent camera or top view)
 //! siams bench ltl [--json] [--seconds S]       how fast the LTL engine samples and progresses
+//! siams bench env [--json] [--seconds S]       environment steps per second
 //! ```
 //!
 //! Results go to stdout; errors go to stderr as `error: …`. The exit status is 0 on success,
@@ -13,15 +15,18 @@
 //! automaton over its limits, bad command-line arguments) and 1 for any other failure.
 
 mod bench;
+mod env;
 mod ltl;
 mod output;
 mod trace;
 
 use std::io::{self, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
+use siams_env::view::View;
 use siams_ltl::automaton::AutomatonLimits;
 use siams_ltl::sample::Sampler;
 
@@ -43,9 +48,52 @@ enum Command {
     /// Work with LTL formulas (Spot syntax, or LTL2Action's prefix form as JSON arrays).
     #[command(subcommand)]
     Ltl(LtlCommand),
+    /// Look at the environments.
+    #[command(subcommand)]
+    Env(EnvCommand),
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+/// `siams env …`.
+#[derive(Debug, Subcommand)]
+enum EnvCommand {
+    /// Reset an environment with a seed and draw it to a PNG file.
+    ///
+    /// Prints one JSON object: `{"env", "scenario", "view", "seed", "width", "height",
+    /// "checksum", "out", "formula", "pose"}`; the checksum is FNV-1a 64 of the RGB bytes.
+    Render(RenderArgs),
+}
+
+/// The arguments of `siams env render`.
+#[derive(Debug, Args)]
+struct RenderArgs {
+    /// The environment: nav (the navigation room) or arm (the inspection task).
+    #[arg(long, default_value = "nav")]
+    env: String,
+    /// The scenario whose propositions apply: nav1, nav2 or arm (default: nav1 for nav, arm
+    /// for arm).
+    #[arg(long)]
+    scenario: Option<String>,
+    /// The reset seed (start pose).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where to write the PNG.
+    #[arg(long)]
+    out: PathBuf,
+    /// agent (the agent's camera) or top (the world from above, with every detectable area).
+    #[arg(long, default_value = "agent")]
+    view: View,
+    /// The image width (default 80 for agent, 400 for top).
+    #[arg(long, requires = "height")]
+    width: Option<u32>,
+    /// The image height (default 60 for agent, 400 for top).
+    #[arg(long, requires = "width")]
+    height: Option<u32>,
+    /// A task formula; its next symbol decides where the arm camera looks.
+    #[arg(long, allow_hyphen_values = true)]
+    formula: Option<String>,
 }
 
 /// `siams ltl …`.
@@ -147,6 +195,21 @@ enum BenchCommand {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Environment steps per second under a random policy, with auto-reset.
+    ///
+    /// For nav and arm, pixels and features: 1 environment on 1 thread, 16 on 1 thread and 16
+    /// on every core; rendering, E_c, progression and the reward are all counted.
+    Env {
+        /// Print one JSON object per line instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Seconds per measurement (after a warm-up of a tenth of that).
+        #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
+        seconds: f64,
+        /// The seed of the environments and of the random policy.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
 }
 
 fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
@@ -180,16 +243,43 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             seconds,
             seed,
         }) => {
-            let measurements = bench::run_ltl(&bench::BenchConfig { seconds, seed })?;
+            let measurements = bench::ltl::run_ltl(&bench::BenchConfig { seconds, seed })?;
             if json {
                 for m in &measurements {
                     output::write_json_line(out, m)?;
                 }
             } else {
-                out.write_all(bench::table(&measurements).as_bytes())?;
+                out.write_all(bench::ltl::table(&measurements).as_bytes())?;
             }
             Ok(())
         }
+        Command::Bench(BenchCommand::Env {
+            json,
+            seconds,
+            seed,
+        }) => {
+            let measurements = bench::env::run_env(&bench::BenchConfig { seconds, seed })?;
+            if json {
+                for m in &measurements {
+                    output::write_json_line(out, m)?;
+                }
+            } else {
+                out.write_all(bench::env::table(&measurements).as_bytes())?;
+            }
+            Ok(())
+        }
+        Command::Env(EnvCommand::Render(args)) => env::render(
+            &env::RenderRequest {
+                env: &args.env,
+                scenario: args.scenario.as_deref(),
+                seed: args.seed,
+                view: args.view,
+                size: args.width.zip(args.height),
+                formula: args.formula.as_deref(),
+                out: &args.out,
+            },
+            out,
+        ),
     }
 }
 

@@ -311,3 +311,138 @@ fn help_documents_the_trace_syntax() {
     assert!(help.contains("\"[[]]\" one"), "{help}");
     assert!(help.contains("stopped_at"), "{help}");
 }
+
+/// Decodes a PNG file into (width, height, RGB bytes).
+fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(path).expect("the PNG exists"),
+    ));
+    let mut reader = decoder.read_info().expect("a valid PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
+    let info = reader.next_frame(&mut buf).expect("one frame");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+#[test]
+fn env_render_writes_the_observation_and_the_top_view() {
+    let dir = std::env::temp_dir().join(format!("siams-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let agent = dir.join("agent.png");
+    let v = json(&[
+        "env",
+        "render",
+        "--env",
+        "nav",
+        "--seed",
+        "3",
+        "--out",
+        agent.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(80), Some(60))
+    );
+    assert_eq!(v["view"], "agent");
+    assert_eq!(v["scenario"], "nav1");
+    let (w, h, pixels) = read_png(&agent);
+    assert_eq!((w, h, pixels.len()), (80, 60, 80 * 60 * 3));
+    let distinct: std::collections::BTreeSet<&[u8]> = pixels.chunks(3).collect();
+    assert!(distinct.len() > 3, "the image shows a room, not one colour");
+    // The same seed gives the same picture; another seed another one.
+    let again = json(&[
+        "env",
+        "render",
+        "--seed",
+        "3",
+        "--out",
+        agent.to_str().unwrap(),
+    ]);
+    assert_eq!(again["checksum"], v["checksum"]);
+    let other = json(&[
+        "env",
+        "render",
+        "--seed",
+        "4",
+        "--out",
+        agent.to_str().unwrap(),
+    ]);
+    assert_ne!(other["checksum"], v["checksum"]);
+
+    let top = dir.join("top.png");
+    let v = json(&[
+        "env",
+        "render",
+        "--env",
+        "arm",
+        "--view",
+        "top",
+        "--width",
+        "120",
+        "--height",
+        "100",
+        "--formula",
+        "F check_rust_valve",
+        "--out",
+        top.to_str().unwrap(),
+    ]);
+    assert_eq!(v["formula"], "F check_rust_valve");
+    assert_eq!(v["pose"]["position"].as_array().unwrap().len(), 3);
+    let (w, h, _) = read_png(&top);
+    assert_eq!((w, h), (120, 100));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn env_render_refuses_bad_input() {
+    let out = std::env::temp_dir().join("siams-never-written.png");
+    let out = out.to_str().unwrap();
+    let output = bad_input(&["env", "render", "--env", "maze", "--out", out]);
+    assert!(stderr(&output).contains("maze"));
+    let output = bad_input(&["env", "render", "--formula", "F read_meter", "--out", out]);
+    assert!(stderr(&output).contains("read_meter"));
+    bad_input(&["env", "render", "--formula", "F (", "--out", out]);
+    bad_input(&[
+        "env", "render", "--width", "0", "--height", "5", "--out", out,
+    ]);
+    bad_input(&["env", "render", "--view", "side", "--out", out]);
+    bad_input(&[
+        "env",
+        "render",
+        "--env",
+        "nav",
+        "--scenario",
+        "arm",
+        "--out",
+        out,
+    ]);
+    assert!(!std::path::Path::new(out).exists());
+}
+
+#[test]
+fn bench_env_json_lines_cover_every_world_and_mode() {
+    let output = siams(&["bench", "env", "--json", "--seconds", "0.001"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let lines: Vec<Value> = stdout(&output)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is JSON"))
+        .collect();
+    assert!(lines.len() >= 8, "{lines:?}");
+    for env in ["nav", "arm"] {
+        for obs in ["pixels", "features"] {
+            let single = lines
+                .iter()
+                .find(|v| v["env"] == env && v["obs"] == obs && v["envs"] == 1)
+                .unwrap_or_else(|| panic!("{env} {obs} missing"));
+            assert_eq!(single["bench"], "env");
+            assert_eq!(single["threads"], 1);
+            assert!(single["steps_per_s"].as_u64().unwrap() > 0);
+            assert!(
+                lines
+                    .iter()
+                    .any(|v| v["env"] == env && v["obs"] == obs && v["envs"] == 16)
+            );
+        }
+    }
+}

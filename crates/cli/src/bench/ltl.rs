@@ -22,7 +22,7 @@ use serde::Serialize;
 use siams_ltl::sample::Sampler;
 use siams_ltl::{Formula, ProgressionCache, Prop, PropSet, Status, Store};
 
-use crate::output::bad_input;
+use super::{BenchConfig, measure, rate, thousands};
 
 /// The propositions the benchmark's formulas and steps use: the letters of LTL2Action's letter
 /// environment.
@@ -33,15 +33,6 @@ pub const EPISODE_STEPS: usize = 75;
 
 /// The probability that a random step has no true proposition.
 pub const EMPTY_STEP_PROBABILITY: f64 = 0.5;
-
-/// The warm-up before each measurement, as a fraction of its duration.
-pub const WARMUP_FRACTION: f64 = 0.1;
-
-/// The default duration of one measurement, in seconds.
-pub const DEFAULT_SECONDS: f64 = 1.0;
-
-/// The longest measurement `--seconds` may ask for.
-pub const MAX_SECONDS: f64 = 3600.0;
 
 /// Formulas sampled (mode `sample`) or progressed (mode `single`) per timed batch.
 const BATCH: usize = 256;
@@ -92,24 +83,6 @@ impl Mode {
     }
 }
 
-/// Settings of `siams bench ltl`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BenchConfig {
-    /// Wall-clock seconds per measurement, after the warm-up.
-    pub seconds: f64,
-    /// The seed of every measurement's RNG.
-    pub seed: u64,
-}
-
-impl Default for BenchConfig {
-    fn default() -> Self {
-        BenchConfig {
-            seconds: DEFAULT_SECONDS,
-            seed: 0,
-        }
-    }
-}
-
 /// One measurement, printed by `--json` as
 /// `{"bench": "ltl", "sampler": …, "mode": …, "per_s": …}`.
 #[derive(Clone, Debug, Serialize)]
@@ -132,19 +105,14 @@ pub struct Measurement {
 
 /// Runs every measurement of `siams bench ltl`: the three default samplers × every [`Mode`].
 pub fn run_ltl(config: &BenchConfig) -> Result<Vec<Measurement>> {
-    if !(config.seconds > 0.0 && config.seconds <= MAX_SECONDS) {
-        return Err(bad_input(format!(
-            "--seconds must be a number above 0 and at most {MAX_SECONDS}, got {}",
-            config.seconds
-        )));
-    }
+    config.check()?;
     let mut out = Vec::new();
     for name in Sampler::LTL2ACTION_DEFAULTS {
         let sampler: Sampler = name.parse()?;
         for mode in Mode::ALL {
             let mut bench = LtlBench::new(sampler, config.seed)?;
             let (operations, timed) = measure(config.seconds, || bench.batch(mode))?;
-            let per_s = (operations as f64 / timed.as_secs_f64().max(1e-9)).round() as u64;
+            let per_s = rate(operations, timed);
             out.push(Measurement {
                 bench: "ltl",
                 sampler: sampler.to_string(),
@@ -156,30 +124,6 @@ pub fn run_ltl(config: &BenchConfig) -> Result<Vec<Measurement>> {
         }
     }
     Ok(out)
-}
-
-/// Runs `batch` for a warm-up, then until `seconds` of wall-clock time have passed (at least
-/// once); returns the operations it counted and the time it reported as timed.
-fn measure(
-    seconds: f64,
-    mut batch: impl FnMut() -> Result<(u64, Duration)>,
-) -> Result<(u64, Duration)> {
-    let warm_up = Duration::from_secs_f64(seconds * WARMUP_FRACTION);
-    let start = Instant::now();
-    while start.elapsed() < warm_up {
-        batch()?;
-    }
-    let duration = Duration::from_secs_f64(seconds);
-    let start = Instant::now();
-    let (mut operations, mut timed) = (0, Duration::ZERO);
-    loop {
-        let (n, t) = batch()?;
-        operations += n;
-        timed += t;
-        if start.elapsed() >= duration {
-            return Ok((operations, timed));
-        }
-    }
 }
 
 /// The state of one measurement.
@@ -316,19 +260,6 @@ pub fn table(measurements: &[Measurement]) -> String {
     out
 }
 
-/// `n` with `,` between groups of three digits.
-fn thousands(n: u64) -> String {
-    let digits = n.to_string();
-    let mut out = String::new();
-    for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -355,10 +286,11 @@ mod tests {
 
     #[test]
     fn bad_durations_are_refused() {
-        for seconds in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            let config = BenchConfig { seconds, seed: 0 };
-            assert!(run_ltl(&config).is_err(), "{seconds}");
-        }
+        let config = BenchConfig {
+            seconds: 0.0,
+            seed: 0,
+        };
+        assert!(run_ltl(&config).is_err());
     }
 
     #[test]
@@ -368,13 +300,5 @@ mod tests {
         let (operations, _) = bench.batch(Mode::Episode).unwrap();
         assert!(operations >= EPISODE_BATCH as u64);
         assert!(operations <= (EPISODE_BATCH * EPISODE_STEPS) as u64);
-    }
-
-    #[test]
-    fn thousands_separators() {
-        assert_eq!(thousands(0), "0");
-        assert_eq!(thousands(999), "999");
-        assert_eq!(thousands(1000), "1,000");
-        assert_eq!(thousands(1234567), "1,234,567");
     }
 }
