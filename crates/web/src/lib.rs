@@ -28,11 +28,13 @@
 
 pub mod analysis;
 pub mod playground;
+pub mod world;
 
 pub use analysis::{
     Analysis, ErrorInfo, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze,
 };
 pub use playground::{HistoryEntry, Session, StepResult};
+pub use world::WorldSession;
 
 use serde::Serialize;
 use wasm_bindgen::JsCast;
@@ -134,6 +136,31 @@ impl Playground {
     /// The formula's propositions, in order of first appearance.
     pub fn propositions(&self) -> Vec<String> {
         self.session.propositions()
+    }
+}
+
+/// The world view for JS: one environment driven by keys, with draggable specs.
+#[wasm_bindgen]
+pub struct WorldView {
+    session: WorldSession,
+}
+
+impl WorldView {
+    /// The session behind the view (for other Rust-side views, such as the 3D arm view).
+    pub fn session(&self) -> &WorldSession {
+        &self.session
+    }
+}
+
+#[wasm_bindgen]
+impl WorldView {
+    /// The world `env` (`nav` or `arm`) with `scenario`'s propositions; throws a message on
+    /// unknown names.
+    #[wasm_bindgen(constructor)]
+    pub fn new(env: &str, scenario: &str) -> Result<WorldView, JsError> {
+        WorldSession::new(env, scenario)
+            .map(|session| WorldView { session })
+            .map_err(|e| JsError::new(&e))
     }
 }
 
