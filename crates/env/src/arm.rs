@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use siams_render::{Camera, Quad, Rgb, Scene, Surface, TopView};
 use siams_spec::{Anchor, ConeSpec, Pose, SpatialAnchor, SpecKind, SymbolSpec, uniform};
 
-use crate::world::{Target, World};
+use crate::world::{Landmark, Target, World};
 use crate::{Action, DType, Space};
 
 /// The end-effector's reachable box, lower corner (m).
@@ -287,6 +287,20 @@ impl World for ArmWorld {
 
     fn feature_len(&self) -> usize {
         FEATURE_LEN
+    }
+
+    fn landmarks(&self) -> Vec<Landmark> {
+        OBJECTS
+            .iter()
+            .zip(["meter", "valve", "pipe"])
+            .map(|(object, name)| Landmark {
+                name,
+                centre: object.centre,
+                half_extents: object.half_extents,
+                yaw: object.yaw(),
+                colour: object.colour,
+            })
+            .collect()
     }
 
     fn scripted_action(&self, target: &Target) -> Action {

@@ -43,4 +43,4 @@ pub use task::{
     TaskEnv, TaskSource, target_of,
 };
 pub use vec::{EpisodeSummary, VecEnv};
-pub use world::{Target, World, world_by_name};
+pub use world::{Landmark, Target, World, world_by_name};

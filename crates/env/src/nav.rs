@@ -31,7 +31,7 @@ use siams_spec::{
     Anchor, AreaSpec, PlanarAnchor, Pose as AgentPose, ReachSpec, SpecKind, SymbolSpec, uniform,
 };
 
-use crate::world::{Target, World, wrap_angle};
+use crate::world::{Landmark, Target, World, wrap_angle};
 use crate::{Action, Space};
 
 /// The room's side length (m).
@@ -349,6 +349,26 @@ impl World for NavWorld {
 
     fn feature_len(&self) -> usize {
         FEATURE_LEN
+    }
+
+    fn landmarks(&self) -> Vec<Landmark> {
+        let boxes = [("red box", RED_BOX, RED), ("blue box", BLUE_BOX, BLUE)].map(
+            |(name, centre, colour)| Landmark {
+                name,
+                centre: centre.extend(BOX_HALF_SIZE),
+                half_extents: Vec3::splat(BOX_HALF_SIZE),
+                yaw: 0.0,
+                colour,
+            },
+        );
+        let letters = [("LE", LETTER_LEFT), ("RI", LETTER_RIGHT)].map(|(name, at)| Landmark {
+            name,
+            centre: at.extend(LETTER_BOTTOM + LETTER_SIZE.y / 2.0),
+            half_extents: Vec3::new(0.05, LETTER_SIZE.x / 2.0, LETTER_SIZE.y / 2.0),
+            yaw: 0.0,
+            colour: [245, 245, 240],
+        });
+        boxes.into_iter().chain(letters).collect()
     }
 
     fn scripted_action(&self, target: &Target) -> Action {

@@ -23,6 +23,21 @@ pub struct Target {
     pub focus: Vec3,
 }
 
+/// A thing in the world a map draws: a box, a lettered sign, an inspected object.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Landmark {
+    /// What it is (`red box`, `LE`, `meter`, …).
+    pub name: &'static str,
+    /// Its centre.
+    pub centre: Vec3,
+    /// Its half extents before its yaw.
+    pub half_extents: Vec3,
+    /// Its rotation about +z (radians).
+    pub yaw: f32,
+    /// Its colour.
+    pub colour: siams_render::Rgb,
+}
+
 /// An environment's physics and geometry: reset, move, pose, views, features.
 ///
 /// Implementations must be deterministic: the same RNG state and actions give the same poses.
@@ -60,6 +75,8 @@ pub trait World: Send {
     fn feature_len(&self) -> usize;
     /// Writes the `features` observation into `out` (`feature_len` values).
     fn write_features(&self, next: Option<&Target>, out: &mut [f32]);
+    /// The things a map of the world draws.
+    fn landmarks(&self) -> Vec<Landmark>;
     /// The scripted controller's action towards `target` (see [`crate::script`]).
     fn scripted_action(&self, target: &Target) -> Action;
 }
