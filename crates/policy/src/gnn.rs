@@ -234,4 +234,35 @@ mod tests {
             }
         }
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+        /// Whatever the samples' order and repetition, a sample's embedding is its formula's
+        /// embedding computed alone, and each distinct formula is one graph.
+        #[test]
+        fn any_minibatch_embeds_like_each_formula_alone(
+            picks in proptest::collection::vec(0usize..5, 1..12)
+        ) {
+            let device = Device::flex();
+            let (mut store, vocab) = setup();
+            let texts = ["F(a & F(b & F c))", "a U b", "G !d & F(c | a)", "X a", "true"];
+            let pool: Vec<Formula> = texts.iter().map(|t| store.parse(t).unwrap()).collect();
+            let gnn = GnnConfig { rounds: 3, ..GnnConfig::default() }.init(vocab.len(), &device);
+            let samples: Vec<Formula> = picks.iter().map(|&i| pool[i]).collect();
+            let batch = GraphBatch::build(&store, &vocab, &samples, &device).unwrap();
+            let mut distinct = picks.clone();
+            distinct.sort_unstable();
+            distinct.dedup();
+            proptest::prop_assert_eq!(batch.graphs(), distinct.len());
+            let rows = gnn.forward(&batch).into_data().try_to_vec::<f32>().unwrap();
+            for (i, f) in samples.iter().enumerate() {
+                let alone = GraphBatch::build(&store, &vocab, &[*f], &device).unwrap();
+                let one = gnn.forward(&alone).into_data().try_to_vec::<f32>().unwrap();
+                for j in 0..32 {
+                    proptest::prop_assert!((rows[i * 32 + j] - one[j]).abs() < 1e-5);
+                }
+            }
+        }
+    }
 }
