@@ -1,7 +1,9 @@
 // The LTL playground: binds the page's controls to the wasm API of crates/web (`analyze`,
-// `Playground`), which Trunk publishes as `window.wasmBindings`.
+// `Playground`), which Trunk publishes as `window.wasmBindings`. Each valid formula is also
+// announced as a `siams-formula` event, which the world view (world.js) takes as its task.
 
 import { renderTree } from './tree.js';
+import { startWorld } from './world.js';
 
 /** Formulas from the paper, and one in LTL2Action's prefix form. */
 const PRESETS = [
@@ -144,6 +146,7 @@ function start(api) {
       if (set && set.ok) {
         progressed = set.canonical;
         renderProgress();
+        dispatchEvent(new CustomEvent('siams-formula', { detail: source }));
       }
     }
     preset.value = PRESETS.some(([, f]) => f === source) ? source : '';
@@ -234,6 +237,7 @@ function start(api) {
     renderNow();
   }));
 
+  guard(() => startWorld(api));
   const fromHash = location.hash.startsWith('#f=') ? safeDecode(location.hash.slice(3)) : null;
   input.value = fromHash ?? PRESETS[0][1];
   input.disabled = false;

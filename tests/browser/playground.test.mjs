@@ -11,6 +11,9 @@ import { launch, openPage } from './harness.mjs';
 /** How long a UI update may take to show (ms); updates are debounced by ~60 ms. */
 const SHOW_MS = 5_000;
 
+/** Chromium's warning when `navigator.gpu.requestAdapter()` finds no adapter. */
+const BROWSER_NO_ADAPTER_WARNING = 'No available adapters.';
+
 let browser;
 
 before(async () => {
@@ -37,10 +40,12 @@ test('the page loads with no console errors and shows the first preset', async (
   assert.equal(await page.getByTestId('panic-banner').isHidden(), true);
   assert.deepEqual(errors, []);
 
-  // Warnings too, from the start of a load (the harness collects errors only).
+  // Warnings too, from the start of a load (the harness collects errors only). One is
+  // Chromium's own: probing WebGPU where it has no adapter (the 3D view then falls back to
+  // WebGL2) logs "No available adapters." — expected on that path, so it is let through.
   const warnings = [];
   page.on('console', (msg) => {
-    if (msg.type() === 'warning') warnings.push(msg.text());
+    if (msg.type() === 'warning' && msg.text() !== BROWSER_NO_ADAPTER_WARNING) warnings.push(msg.text());
   });
   await page.reload();
   await page.waitForFunction(() => window.siamsReady === true, null, { timeout: 60_000 });

@@ -28,13 +28,14 @@
 
 pub mod analysis;
 pub mod playground;
+pub mod view3d;
 pub mod world;
 
 pub use analysis::{
     Analysis, ErrorInfo, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze,
 };
 pub use playground::{HistoryEntry, Session, StepResult};
-pub use world::WorldSession;
+pub use world::{WorldSession, WorldState};
 
 use serde::Serialize;
 use wasm_bindgen::JsCast;
@@ -139,7 +140,34 @@ impl Playground {
     }
 }
 
-/// The world view for JS: one environment driven by keys, with draggable specs.
+/// A successful world-view result for JS: `{ok: true, …the value's fields}`.
+#[derive(Serialize)]
+struct Done<T> {
+    ok: bool,
+    #[serde(flatten)]
+    value: T,
+}
+
+/// `{ok: true, …}` for `Ok`, `{ok: false, error: {message, …}}` for `Err`.
+fn result_js<T: Serialize>(result: Result<T, String>) -> JsValue {
+    match result {
+        Ok(value) => to_js(&Done { ok: true, value }),
+        Err(message) => to_js(&Failure::message(message)),
+    }
+}
+
+/// A world state wrapped for JS: `{ok: true, state}`.
+#[derive(Serialize)]
+struct StateResult {
+    state: WorldState,
+}
+
+fn state_js(result: Result<WorldState, String>) -> JsValue {
+    result_js(result.map(|state| StateResult { state }))
+}
+
+/// The world view for JS: one environment driven by keys, with draggable specs. Every method
+/// that can fail returns `{ok: false, error: {message}}` and changes nothing.
 #[wasm_bindgen]
 pub struct WorldView {
     session: WorldSession,
@@ -154,15 +182,103 @@ impl WorldView {
 
 #[wasm_bindgen]
 impl WorldView {
-    /// The world `env` (`nav` or `arm`) with `scenario`'s propositions; throws a message on
-    /// unknown names.
+    /// The world of `scenario` (`nav1`, `nav2` or `arm`), reset with seed 0; throws a message
+    /// on an unknown name.
     #[wasm_bindgen(constructor)]
-    pub fn new(env: &str, scenario: &str) -> Result<WorldView, JsError> {
+    pub fn new(scenario: &str) -> Result<WorldView, JsError> {
+        let env = world::world_of(scenario)
+            .ok_or_else(|| JsError::new(&format!("there is no scenario `{scenario}`")))?;
         WorldSession::new(env, scenario)
             .map(|session| WorldView { session })
             .map_err(|e| JsError::new(&e))
+    }
+
+    /// The first of `preferred` and the other scenarios that has every proposition of `text`,
+    /// or `undefined`.
+    pub fn scenario_for(text: &str, preferred: &str) -> Option<String> {
+        WorldSession::scenario_for(text, preferred).map(str::to_owned)
+    }
+
+    /// Sets the task and restarts the episode: `{ok, state}` or `{ok: false, error}`.
+    pub fn set_formula(&mut self, text: &str) -> JsValue {
+        state_js(self.session.set_formula(text))
+    }
+
+    /// Restarts the episode with `seed`: `{ok: true, state}`.
+    pub fn reset(&mut self, seed: u32) -> JsValue {
+        state_js(Ok(self.session.reset(u64::from(seed))))
+    }
+
+    /// Takes the step a key (`KeyboardEvent.key`) stands for: `{ok, action, state}` or
+    /// `{ok: false, error}`.
+    pub fn key(&mut self, key: &str) -> JsValue {
+        result_js(self.session.key(key))
+    }
+
+    /// Whether `key` stands for an action in this world.
+    pub fn handles_key(&self, key: &str) -> bool {
+        self.session.action_for_key(key).is_some()
+    }
+
+    /// One scripted step towards the next symbol's region: `{ok, action, state}`.
+    pub fn autopilot(&mut self) -> JsValue {
+        result_js(self.session.autopilot())
+    }
+
+    /// Everything the view shows: `{ok: true, state}`.
+    pub fn state(&self) -> JsValue {
+        state_js(Ok(self.session.state()))
+    }
+
+    /// Sets `proposition`'s spec from an object such as `{kind: "area", d, theta_deg, r_d}`:
+    /// `{ok, state}` or `{ok: false, error}` naming the bad field.
+    pub fn set_spec(&mut self, proposition: &str, spec: JsValue) -> JsValue {
+        let spec: Result<siams_spec::SymbolSpec, String> =
+            serde_wasm_bindgen::from_value(spec).map_err(|e| format!("not a spec: {e}"));
+        state_js(spec.and_then(|spec| self.session.set_spec(proposition, spec)))
+    }
+
+    /// Moves a letter area's centre to the floor point `(x, y)`, clamped to the ranges.
+    pub fn drag_area(&mut self, proposition: &str, x: f32, y: f32) -> JsValue {
+        state_js(self.session.drag_area(proposition, x, y))
+    }
+
+    /// Moves a letter area's rim through the floor point `(x, y)`, clamped to the ranges.
+    pub fn drag_rim(&mut self, proposition: &str, x: f32, y: f32) -> JsValue {
+        state_js(self.session.drag_rim(proposition, x, y))
+    }
+
+    /// What a press at the floor point `(x, y)` grabs: `{proposition, rim}` or `null`.
+    pub fn grab(&self, x: f32, y: f32) -> JsValue {
+        #[derive(Serialize)]
+        struct Grab {
+            proposition: String,
+            rim: bool,
+        }
+        let grab = self
+            .session
+            .grab(x, y)
+            .map(|(proposition, rim)| Grab { proposition, rim });
+        to_js(&grab)
+    }
+
+    /// The paper's spec ranges (`true`) or wider ones for exploring (`false`).
+    pub fn set_paper_ranges(&mut self, paper: bool) -> JsValue {
+        state_js(self.session.set_paper_ranges(paper))
+    }
+
+    /// The agent's 80×60 camera image, RGBA.
+    pub fn camera_rgba(&mut self) -> Vec<u8> {
+        self.session.camera_rgba().to_vec()
+    }
+
+    /// FNV-1a 64 of the camera image's RGB bytes (16 hex digits).
+    pub fn camera_checksum(&mut self) -> String {
+        self.session.camera_checksum()
     }
 }
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod world_tests;

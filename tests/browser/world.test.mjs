@@ -1,0 +1,187 @@
+// Playwright tests of the world view (web/world.js over crates/web's WorldView) on the release
+// build: it renders, areas drag, keys drive the agent to the task, specs edit, and the camera
+// image has the same bytes as natively.
+
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { after, before, test } from 'node:test';
+
+import { launch, openPage } from './harness.mjs';
+
+/** The key path crates/web's native tests replay too. */
+const FIXTURE = JSON.parse(
+  readFileSync(new URL('./fixtures/nav-left-path.json', import.meta.url), 'utf8'),
+);
+
+/** How long a UI update may take to show (ms). */
+const SHOW_MS = 5_000;
+
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+/** Sets the playground's formula, which becomes the world's task. */
+async function setTask(page, text) {
+  await page.getByTestId('formula-input').fill(text);
+  await page.getByTestId('world-task').filter({ hasText: text }).waitFor({ timeout: SHOW_MS });
+}
+
+/** Resets the world with `seed`. */
+async function resetWith(page, seed) {
+  await page.getByTestId('world-seed').fill(String(seed));
+  await page.getByTestId('world-reset').click();
+  await page.waitForFunction((s) => window.siamsWorld.state().seed === s && window.siamsWorld.state().steps === 0, seed);
+}
+
+/** How many distinct colours a 2D canvas shows. */
+async function colours(page, testid) {
+  return page.evaluate((id) => {
+    const canvas = document.querySelector(`[data-testid="${id}"]`);
+    const data = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+    const seen = new Set();
+    for (let i = 0; i < data.length; i += 4) seen.add((data[i] << 16) | (data[i + 1] << 8) | data[i + 2]);
+    return seen.size;
+  }, testid);
+}
+
+/** The page coordinates of the world's floor point (x, y) on the map canvas. */
+async function mapPoint(page, x, y) {
+  await page.getByTestId('world-map').scrollIntoViewIfNeeded();
+  const [cx, cy] = await page.evaluate(([wx, wy]) => window.siamsWorld.toCanvas(wx, wy), [x, y]);
+  const map = page.getByTestId('world-map');
+  const box = await map.boundingBox();
+  const size = await map.evaluate((c) => [c.width, c.height]);
+  return [box.x + (cx / size[0]) * box.width, box.y + (cy / size[1]) * box.height];
+}
+
+/** Drags the detectable area of `proposition` from its centre to the floor point `to`. */
+async function dragArea(page, proposition, to) {
+  const area = await page.evaluate(
+    (p) => window.siamsWorld.state().areas.find((a) => a.proposition === p),
+    proposition,
+  );
+  const [fx, fy] = await mapPoint(page, area.centre[0], area.centre[1]);
+  const [tx, ty] = await mapPoint(page, to[0], to[1]);
+  await page.mouse.move(fx, fy);
+  await page.mouse.down();
+  await page.mouse.move((fx + tx) / 2, (fy + ty) / 2, { steps: 4 });
+  await page.mouse.move(tx, ty, { steps: 4 });
+  await page.mouse.up();
+}
+
+/** Presses the fixture's keys on the focused map; returns the world's status afterwards. */
+async function driveFixture(page) {
+  await page.getByTestId('world-map').focus();
+  for (const key of FIXTURE.keys) await page.keyboard.press(key);
+  return page.evaluate(() => window.siamsWorld.state());
+}
+
+test('the world renders its map and the agent camera', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F(reach_redbox & F check_letter_left)');
+  assert.equal(await page.getByTestId('world-scenario').inputValue(), 'nav1');
+  assert.ok((await colours(page, 'world-map')) > 8, 'the map shows the room, boxes and areas');
+  assert.ok((await colours(page, 'world-camera')) > 3, 'the camera shows the room');
+  assert.equal(await page.getByTestId('world-next').textContent(), 'reach_redbox');
+  assert.equal(await page.getByTestId('spec-row').count(), 4);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the camera image has the same bytes as the native renderer', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F reach_bluebox');
+  await resetWith(page, FIXTURE.camera.seed);
+  assert.equal(await page.evaluate(() => window.siamsWorld.cameraChecksum()), FIXTURE.camera.checksum);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('dragging a detectable area changes its spec values', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, FIXTURE.formula);
+  const d = page.getByTestId('spec-check_letter_left-d');
+  const theta = page.getByTestId('spec-check_letter_left-theta_deg');
+  assert.equal(Number(await d.inputValue()), 2.5);
+  assert.equal(Number(await theta.inputValue()), 0);
+  await dragArea(page, 'check_letter_left', FIXTURE.drag_to);
+  // From the letter at (0, 5) to drag_to: d = |v|, θ = atan2(v_y, v_x) from the normal +x.
+  const [vx, vy] = [FIXTURE.drag_to[0], FIXTURE.drag_to[1] - 5];
+  const expectedD = Math.hypot(vx, vy);
+  const expectedTheta = (Math.atan2(vy, vx) * 180) / Math.PI;
+  assert.ok(Math.abs(Number(await d.inputValue()) - expectedD) < 0.1, await d.inputValue());
+  assert.ok(Math.abs(Number(await theta.inputValue()) - expectedTheta) < 2, await theta.inputValue());
+  // Dragged past the paper's range, θ stops at 60°.
+  await dragArea(page, 'check_letter_left', [0.5, 9.5]);
+  assert.equal(Number(await theta.inputValue()), 60);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('driving by keys satisfies the task under the default spec, and not once the area moved', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, FIXTURE.formula);
+  await resetWith(page, FIXTURE.seed);
+  let state = await driveFixture(page);
+  assert.equal(state.status, 'true');
+  assert.equal(state.steps, FIXTURE.keys.length);
+  const outcome = page.getByTestId('world-outcome');
+  assert.equal(await outcome.isVisible(), true);
+  assert.match(await outcome.textContent(), /Success/);
+  assert.equal(await page.getByTestId('world-status').getAttribute('data-status'), 'true');
+  assert.match(await page.getByTestId('world-return').textContent(), /^0\.8\d$/);
+
+  await dragArea(page, 'check_letter_left', FIXTURE.drag_to);
+  await resetWith(page, FIXTURE.seed);
+  state = await driveFixture(page);
+  assert.notEqual(state.status, 'true');
+  assert.equal(await outcome.isVisible(), false);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('spec fields apply edits and refuse bad values with a message', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, FIXTURE.formula);
+  const d = page.getByTestId('spec-check_letter_right-d');
+  await d.fill('3.5');
+  await d.press('Enter');
+  await page.waitForFunction(() => window.siamsWorld.state().areas
+    .find((a) => a.proposition === 'check_letter_right').spec.d === 3.5);
+  await d.fill('9');
+  await d.press('Enter');
+  const error = page.getByTestId('world-error');
+  await error.waitFor({ state: 'visible', timeout: SHOW_MS });
+  assert.match(await error.textContent(), /d = 9 is outside \[1, 4\]/);
+  await page.getByTestId('world-map').focus();
+  assert.equal(Number(await d.inputValue()), 3.5, 'the refused value is not kept');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a formula of another world switches the scenario; WASD moves the arm', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F(read_meter & F check_rust_valve)');
+  assert.equal(await page.getByTestId('world-scenario').inputValue(), 'arm');
+  const before = await page.evaluate(() => window.siamsWorld.state().agent);
+  await page.getByTestId('world-map').focus();
+  await page.keyboard.press('w');
+  await page.keyboard.press('q');
+  const after = await page.evaluate(() => window.siamsWorld.state().agent);
+  assert.ok(Math.abs(after[1] - before[1] - 0.02) < 1e-5);
+  assert.ok(Math.abs(after[2] - before[2] - 0.02) < 1e-5);
+  assert.equal(await page.getByTestId('world-steps').textContent(), '2 / 500');
+  // Arrow keys mean nothing to the arm and step nothing.
+  await page.keyboard.press('ArrowUp');
+  assert.equal(await page.getByTestId('world-steps').textContent(), '2 / 500');
+  await page.getByTestId('arm-view-backend').filter({ hasText: /^(webgpu|webgl2|unavailable.*)$/ })
+    .waitFor({ timeout: 30_000 });
+  assert.deepEqual(errors, []);
+  await page.close();
+});

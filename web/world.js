@@ -1,0 +1,432 @@
+// The world view: the navigation room or the arm task of crates/env, played by keyboard, with
+// detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
+// (crates/web/src/world.rs); this module draws its state and forwards the person's input.
+
+const $ = (id) => document.getElementById(id);
+
+/** The spec fields of each spec kind, in the order the table shows them. */
+const FIELDS = {
+  area: [['d', 'd (m)', 0.1], ['theta_deg', 'θ (°)', 1], ['r_d', 'r_d (m)', 0.1]],
+  cone: [['d', 'd (m)', 0.01], ['r_c', 'r_c (m)', 0.01], ['theta_deg', 'θ (°)', 5], ['r_d', 'r_d (m)', 0.01]],
+  reach: [['distance', 'distance (m)', 0.05]],
+};
+
+/** The ranges object of `state.ranges` that holds `kind`'s fields. */
+const RANGE_KEY = { area: 'area', cone: 'cone', reach: 'reach' };
+
+/** Colours of the detectable areas, by proposition index (as the native top view). */
+const AREA_COLOURS = ['#78c878', '#e69650', '#9696eb', '#dc78c8', '#6ec8d2', '#d2c864'];
+
+const STATUS_TEXT = {
+  pending: 'pending',
+  true: 'accomplished',
+  false: 'violated',
+};
+
+/** Runs `f`, reporting a throw in the page's banner. */
+function guard(f, fallback = null) {
+  try {
+    return f();
+  } catch (err) {
+    window.siamsReportError(err);
+    return fallback;
+  }
+}
+
+/**
+ * Starts the world view. `api` is the wasm exports; the playground announces each valid
+ * formula with a `siams-formula` event on `window` (detail: the formula's text).
+ */
+export function startWorld(api) {
+  const map = $('world-map');
+  const camera = $('world-camera');
+  const scenarioSelect = $('world-scenario');
+  const seedInput = $('world-seed');
+  let world = new api.WorldView(scenarioSelect.value);
+  let state = world.state().state;
+  let task = null; // the formula text the world was last asked to follow
+  let drag = null; // {proposition, rim} while a disc is being dragged
+  let arm = null; // the 3D view, once attached
+  let armPending = null;
+
+  const frame = document.createElement('canvas');
+  frame.width = 80;
+  frame.height = 60;
+
+  function showError(message) {
+    const box = $('world-error');
+    box.textContent = message ?? '';
+    box.hidden = !message;
+  }
+
+  /** Applies a `{ok, state}` / `{ok, error}` result; returns whether it was ok. */
+  function apply(result) {
+    if (!result) return false;
+    if (!result.ok) {
+      showError(result.error.message);
+      render();
+      return false;
+    }
+    showError(null);
+    state = result.state;
+    render();
+    return true;
+  }
+
+  // ---- the map -------------------------------------------------------------------------
+
+  function transform() {
+    const [x0, y0, x1, y1] = state.bounds;
+    const scale = Math.min(map.width / (x1 - x0), map.height / (y1 - y0));
+    const ox = (map.width - scale * (x1 - x0)) / 2;
+    const oy = (map.height - scale * (y1 - y0)) / 2;
+    return {
+      scale,
+      toCanvas: (x, y) => [ox + (x - x0) * scale, map.height - oy - (y - y0) * scale],
+      toWorld: (cx, cy) => [x0 + (cx - ox) / scale, y0 + (map.height - oy - cy) / scale],
+    };
+  }
+
+  function drawMap() {
+    const g = map.getContext('2d');
+    const t = transform();
+    const [x0, y0, x1, y1] = state.bounds;
+    g.fillStyle = '#9cc3e4';
+    g.fillRect(0, 0, map.width, map.height);
+    const [fx, fy] = t.toCanvas(x0, y1);
+    g.fillStyle = state.env === 'nav' ? '#5c5c60' : '#6e695f';
+    g.fillRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
+    if (state.env === 'nav') {
+      g.strokeStyle = '#b0a896';
+      g.lineWidth = 4;
+      g.strokeRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
+    }
+    state.areas.forEach((a, i) => drawArea(g, t, a, AREA_COLOURS[i % AREA_COLOURS.length]));
+    for (const l of state.landmarks) drawLandmark(g, t, l);
+    drawAgent(g, t);
+  }
+
+  function drawArea(g, t, a, colour) {
+    const [cx, cy] = t.toCanvas(a.centre[0], a.centre[1]);
+    const r = a.radius * t.scale;
+    g.save();
+    g.beginPath();
+    g.arc(cx, cy, r, 0, 2 * Math.PI);
+    g.globalAlpha = a.holds ? 0.85 : 0.45;
+    g.fillStyle = colour;
+    g.fill();
+    g.globalAlpha = 1;
+    g.lineWidth = a.is_next ? 3 : 1.5;
+    g.setLineDash(a.is_next ? [] : [5, 4]);
+    g.strokeStyle = a.is_next ? '#ffffff' : colour;
+    g.stroke();
+    g.setLineDash([]);
+    if (a.heading_deg !== null) {
+      // The required heading: an arrow from the centre.
+      const h = (a.heading_deg * Math.PI) / 180;
+      const len = Math.min(r * 0.8, 40);
+      const [ex, ey] = [cx + Math.cos(h) * len, cy - Math.sin(h) * len];
+      g.strokeStyle = '#1e1e1e';
+      g.lineWidth = 2;
+      g.beginPath();
+      g.moveTo(cx, cy);
+      g.lineTo(ex, ey);
+      g.stroke();
+    }
+    g.fillStyle = '#101010';
+    g.font = '11px system-ui, sans-serif';
+    g.textAlign = 'center';
+    g.fillText(a.proposition, cx, cy + r + 12);
+    g.restore();
+  }
+
+  function drawLandmark(g, t, l) {
+    const [cx, cy] = t.toCanvas(l.centre[0], l.centre[1]);
+    g.save();
+    g.translate(cx, cy);
+    g.rotate(-l.yaw);
+    g.fillStyle = `rgb(${l.colour.join(',')})`;
+    const w = Math.max(l.half_extents[0] * 2 * t.scale, 3);
+    const h = Math.max(l.half_extents[1] * 2 * t.scale, 3);
+    g.fillRect(-w / 2, -h / 2, w, h);
+    g.strokeStyle = '#202020';
+    g.lineWidth = 1;
+    g.strokeRect(-w / 2, -h / 2, w, h);
+    g.restore();
+    g.fillStyle = '#101010';
+    g.font = 'bold 12px system-ui, sans-serif';
+    g.textAlign = 'center';
+    const dx = state.env === 'nav' && l.name.length === 2 ? (l.centre[0] < 5 ? 16 : -16) : 0;
+    g.fillText(l.name, cx + dx, cy - 8);
+  }
+
+  function drawAgent(g, t) {
+    const [cx, cy] = t.toCanvas(state.agent[0], state.agent[1]);
+    g.save();
+    if (state.env === 'nav') {
+      g.beginPath();
+      g.arc(cx, cy, 0.4 * t.scale, 0, 2 * Math.PI);
+      g.fillStyle = '#f0c828';
+      g.fill();
+      g.strokeStyle = '#202020';
+      g.stroke();
+      const h = (state.heading_deg * Math.PI) / 180;
+      g.beginPath();
+      g.moveTo(cx, cy);
+      g.lineTo(cx + Math.cos(h) * 0.7 * t.scale, cy - Math.sin(h) * 0.7 * t.scale);
+      g.lineWidth = 3;
+      g.stroke();
+    } else {
+      g.fillStyle = '#f0c828';
+      g.fillRect(cx - 5, cy - 5, 10, 10);
+      g.strokeStyle = '#202020';
+      g.strokeRect(cx - 5, cy - 5, 10, 10);
+      g.fillStyle = '#101010';
+      g.font = '11px system-ui, sans-serif';
+      g.fillText(`z ${state.agent[2].toFixed(2)} m`, cx + 8, cy + 4);
+    }
+    g.restore();
+  }
+
+  function drawCamera() {
+    const pixels = guard(() => world.camera_rgba());
+    if (!pixels) return;
+    frame.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pixels), 80, 60), 0, 0);
+    const g = camera.getContext('2d');
+    g.imageSmoothingEnabled = false;
+    g.drawImage(frame, 0, 0, camera.width, camera.height);
+  }
+
+  // ---- status and spec fields -------------------------------------------------------------
+
+  function renderStatus() {
+    $('world-task').textContent = state.task;
+    $('world-formula').textContent = state.formula;
+    const status = $('world-status');
+    status.textContent = STATUS_TEXT[state.status] ?? state.status;
+    status.className = `status status-${state.status}`;
+    status.dataset.status = state.status;
+    $('world-steps').textContent = `${state.steps} / ${state.max_steps}`;
+    $('world-reward').textContent = state.reward === null ? '–' : state.reward.toFixed(2);
+    $('world-return').textContent = state.episode_return.toFixed(2);
+    $('world-symbols').textContent = state.symbols.length ? state.symbols.join(', ') : '∅';
+    $('world-next').textContent = state.next ?? 'none';
+    const outcome = $('world-outcome');
+    outcome.hidden = !state.done;
+    if (state.done) {
+      const how = state.status === 'true'
+        ? `Success: the task is accomplished in ${state.steps} steps`
+        : state.status === 'false'
+          ? `The task was violated after ${state.steps} steps`
+          : `Time is up after ${state.steps} steps`;
+      outcome.textContent = `${how} (return ${state.episode_return.toFixed(2)}). Press Reset to play again.`;
+      outcome.className = `banner ${state.status === 'true' ? 'banner-success' : 'banner-error'}`;
+      outcome.dataset.status = state.status;
+    }
+    $('world-paper-ranges').checked = state.paper_ranges;
+    $('arm-view-figure').hidden = state.env !== 'arm';
+    $('world-keys').textContent = state.env === 'nav'
+      ? '← / → turn 30°, ↑ forward 0.5 m'
+      : 'W / S forward / back, A / D left / right, Q / E up / down (2 cm a step)';
+  }
+
+  /** Shows every spec's values; `force` overwrites the focused field too (after an edit). */
+  function renderSpecs(force = false) {
+    const body = $('world-specs-body');
+    const rows = body.querySelectorAll('tr');
+    const fresh = rows.length !== state.areas.length
+      || [...rows].some((tr, i) => tr.dataset.proposition !== state.areas[i].proposition
+        || tr.dataset.kind !== state.areas[i].spec.kind);
+    if (fresh) body.replaceChildren(...state.areas.map(specRow));
+    state.areas.forEach((a, i) => {
+      const tr = body.children[i];
+      tr.classList.toggle('next', a.is_next);
+      tr.classList.toggle('holds', a.holds);
+      const ranges = state.ranges[RANGE_KEY[a.spec.kind]];
+      for (const input of tr.querySelectorAll('input')) {
+        const field = input.dataset.field;
+        const range = ranges[field];
+        input.min = range.min;
+        input.max = range.max;
+        input.disabled = range.min === range.max;
+        if (force || document.activeElement !== input) input.value = roundTo(a.spec[field], 3);
+      }
+    });
+  }
+
+  function specRow(a) {
+    const tr = document.createElement('tr');
+    tr.dataset.proposition = a.proposition;
+    tr.dataset.kind = a.spec.kind;
+    tr.dataset.testid = 'spec-row';
+    const name = document.createElement('th');
+    name.scope = 'row';
+    name.textContent = a.proposition;
+    const kind = document.createElement('td');
+    kind.textContent = a.spec.kind;
+    const fields = document.createElement('td');
+    fields.className = 'spec-fields';
+    for (const [field, label, step] of FIELDS[a.spec.kind]) {
+      const l = document.createElement('label');
+      const input = document.createElement('input');
+      input.type = 'number';
+      input.step = step;
+      input.dataset.field = field;
+      input.dataset.testid = `spec-${a.proposition}-${field}`;
+      input.addEventListener('change', () => guard(() => editSpec(a.proposition, tr)));
+      l.append(`${label} `, input);
+      fields.appendChild(l);
+    }
+    tr.append(name, kind, fields);
+    return tr;
+  }
+
+  function editSpec(proposition, tr) {
+    const spec = { kind: tr.dataset.kind };
+    for (const input of tr.querySelectorAll('input')) {
+      spec[input.dataset.field] = input.value === '' ? NaN : Number(input.value);
+    }
+    apply(world.set_spec(proposition, spec));
+    // A refused value goes back to the spec in force.
+    renderSpecs(true);
+  }
+
+  function render() {
+    drawMap();
+    drawCamera();
+    renderStatus();
+    renderSpecs();
+    if (arm) guard(() => arm.redraw());
+  }
+
+  // ---- the task, the scenario and the 3D view --------------------------------------------------
+
+  function useScenario(scenario) {
+    if (scenario === state.scenario) return;
+    const next = guard(() => new api.WorldView(scenario));
+    if (!next) return;
+    world.free();
+    world = next;
+    scenarioSelect.value = scenario;
+    const seed = seedNumber();
+    state = world.reset(seed).state;
+    ensureArmView();
+  }
+
+  function setTask(source) {
+    task = source;
+    const note = $('world-task-note');
+    let result = world.set_formula(source);
+    if (!result.ok) {
+      const other = api.WorldView.scenario_for(source, state.scenario);
+      if (other && other !== state.scenario) {
+        useScenario(other);
+        result = world.set_formula(source);
+      }
+    }
+    if (result.ok) {
+      note.hidden = true;
+      apply(result);
+    } else {
+      note.textContent = `The world keeps its task: ${result.error.message}`;
+      note.hidden = false;
+      render();
+    }
+  }
+
+  function ensureArmView() {
+    if (state.env !== 'arm' || arm || armPending) return;
+    const canvas = $('arm-view');
+    const label = $('arm-view-backend');
+    label.textContent = 'starting…';
+    // Loaded on demand, so the rest of the page works even where the 3D view cannot.
+    armPending = import('./view3d.js')
+      .then(({ attachArmView }) => attachArmView(canvas, api, () => world, (proposition, spec) => {
+        guard(() => apply(world.set_spec(proposition, { kind: 'cone', ...spec })));
+      }))
+      .then((view) => {
+        arm = view;
+        label.textContent = view.backend;
+        canvas.dataset.backend = view.backend;
+        guard(() => arm.redraw());
+      })
+      .catch((err) => {
+        label.textContent = `unavailable: ${err?.message ?? err}`;
+        canvas.dataset.backend = 'none';
+      });
+  }
+
+  function seedNumber() {
+    const n = Number(seedInput.value);
+    return Number.isInteger(n) && n >= 0 && n <= 0xffffffff ? n : 0;
+  }
+
+  // ---- input ------------------------------------------------------------------------
+
+  function floorPoint(event) {
+    const rect = map.getBoundingClientRect();
+    const cx = ((event.clientX - rect.left) / rect.width) * map.width;
+    const cy = ((event.clientY - rect.top) / rect.height) * map.height;
+    return transform().toWorld(cx, cy);
+  }
+
+  map.addEventListener('pointerdown', (event) => guard(() => {
+    map.focus();
+    const [x, y] = floorPoint(event);
+    const grabbed = world.grab(x, y);
+    if (!grabbed) return;
+    drag = grabbed;
+    map.setPointerCapture(event.pointerId);
+    map.classList.add('dragging');
+    event.preventDefault();
+  }));
+  map.addEventListener('pointermove', (event) => guard(() => {
+    if (!drag) {
+      const [x, y] = floorPoint(event);
+      map.style.cursor = world.grab(x, y) ? 'grab' : 'default';
+      return;
+    }
+    const [x, y] = floorPoint(event);
+    apply(drag.rim ? world.drag_rim(drag.proposition, x, y) : world.drag_area(drag.proposition, x, y));
+  }));
+  const endDrag = () => {
+    drag = null;
+    map.classList.remove('dragging');
+  };
+  map.addEventListener('pointerup', endDrag);
+  map.addEventListener('pointercancel', endDrag);
+
+  $('world').addEventListener('keydown', (event) => guard(() => {
+    if (event.target instanceof HTMLInputElement || event.target instanceof HTMLSelectElement) return;
+    if (event.altKey || event.ctrlKey || event.metaKey || !world.handles_key(event.key)) return;
+    event.preventDefault();
+    apply(world.key(event.key));
+  }));
+
+  scenarioSelect.addEventListener('change', () => guard(() => {
+    useScenario(scenarioSelect.value);
+    if (task !== null) setTask(task);
+    else render();
+  }));
+  $('world-reset').addEventListener('click', () => guard(() => apply(world.reset(seedNumber()))));
+  seedInput.addEventListener('change', () => guard(() => apply(world.reset(seedNumber()))));
+  $('world-autopilot').addEventListener('click', () => guard(() => apply(world.autopilot())));
+  $('world-paper-ranges').addEventListener('change', (event) => guard(() => {
+    apply(world.set_paper_ranges(event.target.checked));
+  }));
+  addEventListener('siams-formula', (event) => guard(() => setTask(event.detail)));
+
+  // For the browser tests and the curious: the state and the camera's checksum.
+  window.siamsWorld = {
+    state: () => state,
+    cameraChecksum: () => world.camera_checksum(),
+    toCanvas: (x, y) => transform().toCanvas(x, y),
+  };
+  state = world.reset(seedNumber()).state;
+  render();
+}
+
+function roundTo(x, digits) {
+  const f = 10 ** digits;
+  return Math.round(x * f) / f;
+}
