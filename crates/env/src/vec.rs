@@ -47,6 +47,10 @@ pub struct VecEnv {
     truncated: Vec<bool>,
     finished: Vec<EpisodeSummary>,
     threads: usize,
+    /// The worker pool when `threads > 1` (kept between steps: spawning threads every step
+    /// would cost more than a features step itself).
+    #[cfg(not(target_arch = "wasm32"))]
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl VecEnv {
@@ -102,6 +106,8 @@ impl VecEnv {
             truncated: vec![false; n],
             finished: Vec::new(),
             threads: 1,
+            #[cfg(not(target_arch = "wasm32"))]
+            pool: None,
         };
         batch.reset();
         Ok(batch)
@@ -124,13 +130,27 @@ impl VecEnv {
         self.finished.clear();
     }
 
-    /// Steps environments on up to `threads` threads (1 on wasm, where there are none).
+    /// Steps environments on up to `threads` threads (1 on wasm, where there are none). A
+    /// pool that cannot be started leaves the batch on one thread.
     pub fn set_threads(&mut self, threads: usize) {
-        self.threads = if cfg!(target_arch = "wasm32") {
-            1
-        } else {
-            threads.clamp(1, self.slots.len())
-        };
+        let threads = threads.clamp(1, self.slots.len());
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.pool = (threads > 1)
+                .then(|| {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .ok()
+                })
+                .flatten();
+            self.threads = self.pool.as_ref().map_or(1, |p| p.current_num_threads());
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let _ = threads;
+            self.threads = 1;
+        }
     }
 
     /// How many threads a step uses.
@@ -152,23 +172,7 @@ impl VecEnv {
         for action in actions {
             space.check(action)?;
         }
-        let base_seed = self.base_seed;
-        if self.threads <= 1 {
-            for (slot, action) in self.slots.iter_mut().zip(actions) {
-                step_slot(slot, action, base_seed);
-            }
-        } else {
-            let chunk = self.slots.len().div_ceil(self.threads);
-            std::thread::scope(|scope| {
-                for (slots, actions) in self.slots.chunks_mut(chunk).zip(actions.chunks(chunk)) {
-                    scope.spawn(move || {
-                        for (slot, action) in slots.iter_mut().zip(actions) {
-                            step_slot(slot, action, base_seed);
-                        }
-                    });
-                }
-            });
-        }
+        self.step_all(actions);
         for i in 0..self.slots.len() {
             let outcome = self.slots[i].outcome;
             self.rewards[i] = outcome.reward;
@@ -180,6 +184,31 @@ impl VecEnv {
             self.copy_obs(i);
         }
         Ok(())
+    }
+
+    /// Steps every slot, on the pool when there is one.
+    fn step_all(&mut self, actions: &[Action]) {
+        let base_seed = self.base_seed;
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(pool) = &self.pool {
+            use rayon::prelude::*;
+            let chunk = self.slots.len().div_ceil(self.threads);
+            let slots = &mut self.slots;
+            pool.install(|| {
+                slots
+                    .par_chunks_mut(chunk)
+                    .zip(actions.par_chunks(chunk))
+                    .for_each(|(slots, actions)| {
+                        for (slot, action) in slots.iter_mut().zip(actions) {
+                            step_slot(slot, action, base_seed);
+                        }
+                    });
+            });
+            return;
+        }
+        for (slot, action) in self.slots.iter_mut().zip(actions) {
+            step_slot(slot, action, base_seed);
+        }
     }
 
     fn copy_obs(&mut self, i: usize) {

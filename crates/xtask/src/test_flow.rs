@@ -39,7 +39,8 @@ const STEPS: &[Step] = &[
     Step {
         name: "clippy (wasm32, the page's crates)",
         action: Action::Cargo(concat!(
-            "clippy -p siams-ltl -p siams-web --target wasm32-unknown-unknown",
+            "clippy -p siams-ltl -p siams-spec -p siams-render -p siams-env -p siams-web",
+            " --target wasm32-unknown-unknown",
             " -- -D warnings"
         )),
     },
