@@ -8,6 +8,8 @@
 const ORBIT_PER_PIXEL = 0.008;
 /** Zoom factor per wheel delta unit (pixels): exp(deltaY · ZOOM_PER_DELTA). */
 const ZOOM_PER_DELTA = 0.0015;
+/** How many times a view whose GPU device was lost is made again before giving up. */
+const MAX_RECOVERIES = 3;
 
 function report(err) {
   if (window.siamsReportError) window.siamsReportError(err);
@@ -24,12 +26,34 @@ function report(err) {
  *   onSpecDrag called with each dragged, clamped spec; the page applies it (set_spec) — the
  *   view never changes the world itself
  * @returns {Promise<{view: object, backend: string, redraw: () => void, detach: () => void}>}
- *   rejects when neither WebGPU nor WebGL2 works
+ *   (`view` and `backend` are getters: a view whose GPU device is lost is made again on the
+ *   same canvas, up to MAX_RECOVERIES times); rejects when neither WebGPU nor WebGL2 works
  */
 export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
-  const view = await wasm.ArmView.create(canvas);
-  const backend = view.backend();
-  canvas.dataset.backend = backend;
+  let view = await wasm.ArmView.create(canvas);
+  canvas.dataset.backend = view.backend();
+
+  let recoveries = 0;
+  let recovering = false;
+  /** Replaces a view whose device was lost (headless SwiftShader WebGPU loses devices). */
+  function recover() {
+    if (recovering || recoveries >= MAX_RECOVERIES) return;
+    recovering = true;
+    recoveries += 1;
+    wasm.ArmView.create(canvas)
+      .then((fresh) => {
+        const old = view;
+        view = fresh;
+        old.free();
+        canvas.dataset.backend = view.backend();
+        fit();
+      })
+      // The canvas keeps its first context kind: when that one cannot come back, stay blank.
+      .catch(() => {})
+      .finally(() => {
+        recovering = false;
+      });
+  }
 
   let frame = 0;
   /** Draws once at the next animation frame (several requests make one frame). */
@@ -40,6 +64,10 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
       const world = getWorld();
       if (!world) return;
       try {
+        if (view.is_lost()) {
+          recover();
+          return;
+        }
         view.draw(world);
       } catch (err) {
         report(err);
@@ -147,5 +175,14 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
     frame = 0;
   }
 
-  return { view, backend, redraw, detach };
+  return {
+    get view() {
+      return view;
+    },
+    get backend() {
+      return view.backend();
+    },
+    redraw,
+    detach,
+  };
 }

@@ -166,6 +166,8 @@ pub struct ArmView {
     camera: OrbitCamera,
     lost: Arc<AtomicBool>,
     last_error: Arc<Mutex<Option<String>>>,
+    /// Why WebGPU was not used, when it was not.
+    fallback_reason: Option<String>,
 }
 
 /// Whether the page has `navigator.gpu` (it may still have no adapter).
@@ -367,10 +369,15 @@ impl ArmView {
         };
 
         let lost = Arc::new(AtomicBool::new(false));
-        let flag = Arc::clone(&lost);
-        device
-            .set_device_lost_callback(move |_reason, _message| flag.store(true, Ordering::Relaxed));
         let last_error = Arc::new(Mutex::new(None));
+        let flag = Arc::clone(&lost);
+        let slot = Arc::clone(&last_error);
+        device.set_device_lost_callback(move |reason, message| {
+            flag.store(true, Ordering::Relaxed);
+            if let Ok(mut slot) = slot.lock() {
+                *slot = Some(format!("device lost ({reason:?}): {message}"));
+            }
+        });
         let slot = Arc::clone(&last_error);
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
             if let Ok(mut slot) = slot.lock() {
@@ -424,6 +431,7 @@ impl ArmView {
             camera: OrbitCamera::arm(),
             lost,
             last_error,
+            fallback_reason: None,
         })
     }
 
@@ -467,8 +475,15 @@ impl ArmView {
                 Err(reason) => webgpu = Some(reason),
             }
         }
+        let fallback = webgpu
+            .clone()
+            .unwrap_or_else(|| "no WebGPU in this browser".to_owned());
         Self::init(canvas, Backend::WebGl2)
             .await
+            .map(|mut view| {
+                view.fallback_reason = Some(fallback);
+                view
+            })
             .map_err(|webgl| match webgpu {
                 Some(webgpu) => JsError::new(&format!("{webgpu}; {webgl}")),
                 None => JsError::new(&format!("no WebGPU in this browser; {webgl}")),
@@ -478,6 +493,12 @@ impl ArmView {
     /// `"webgpu"` or `"webgl2"`.
     pub fn backend(&self) -> String {
         self.backend.name().to_owned()
+    }
+
+    /// Why the view fell back to WebGL2 (`navigator.gpu` missing, no adapter, no device…);
+    /// `undefined` on WebGPU.
+    pub fn fallback_reason(&self) -> Option<String> {
+        self.fallback_reason.clone()
     }
 
     /// The last uncaptured GPU error, if any (kept instead of thrown or logged).
