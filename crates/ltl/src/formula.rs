@@ -850,6 +850,65 @@ impl Store {
         });
     }
 
+    /// Copies formula `f` of store `from` into this store, structurally, through the canonical
+    /// constructors, and returns its id here. Propositions are matched by name (interned here
+    /// when new), so the copy prints the same as the original even when the two stores number
+    /// their propositions differently. Shared subformulas are copied once; the walk is
+    /// iterative, so no formula depth can exhaust the call stack.
+    ///
+    /// Fails only when this store cannot take another proposition
+    /// ([`PropositionError::TooMany`]); this store is then unchanged but for the propositions
+    /// and subformulas already copied.
+    ///
+    /// ```
+    /// use siams_ltl::Store;
+    /// let mut a = Store::new();
+    /// a.prop("x").unwrap(); // shifts the numbering of `a`'s propositions
+    /// let f = a.parse("F(y & F(x | z))").unwrap();
+    /// let mut b = Store::new();
+    /// let g = b.import(&a, f).unwrap();
+    /// assert_eq!(b.display(g).to_string(), a.display(f).to_string());
+    /// ```
+    pub fn import(&mut self, from: &Store, f: Formula) -> Result<Formula, PropositionError> {
+        let mut done: HashMap<Formula, Formula> = HashMap::new();
+        // (formula, children pushed): post-order with an explicit stack.
+        let mut stack: Vec<(Formula, bool)> = vec![(f, false)];
+        let mut operands: Vec<Formula> = Vec::new();
+        while let Some((g, expanded)) = stack.pop() {
+            if done.contains_key(&g) {
+                continue;
+            }
+            let view = from.view(g);
+            if !expanded {
+                stack.push((g, true));
+                match view {
+                    View::Unary(_, a) => stack.push((a, false)),
+                    View::Binary(_, a, b) => stack.extend([(a, false), (b, false)]),
+                    View::Nary(_, ops) => stack.extend(ops.iter().map(|&o| (o, false))),
+                    View::True | View::False | View::Atom(_) => {}
+                }
+                continue;
+            }
+            let copied = match view {
+                View::True => self.tt(),
+                View::False => self.ff(),
+                View::Atom(p) => {
+                    let p = self.prop(from.prop_name(p))?;
+                    self.atom(p)
+                }
+                View::Unary(op, a) => self.unary(op, done[&a]),
+                View::Binary(op, a, b) => self.binary(op, done[&a], done[&b]),
+                View::Nary(op, ops) => {
+                    operands.clear();
+                    operands.extend(ops.iter().map(|o| done[o]));
+                    self.nary(op, &operands)
+                }
+            };
+            done.insert(g, copied);
+        }
+        Ok(done[&f])
+    }
+
     /// A sound, incomplete, syntactic check that `a` implies `b` on every trace. Used for
     /// absorption; `false` means "not shown", not "does not imply".
     pub fn implies(&self, a: Formula, b: Formula) -> bool {
@@ -1031,6 +1090,47 @@ mod tests {
         assert_eq!(s.implies_op(a, f), na);
         assert_eq!(s.equiv(a, b), s.equiv(b, a));
         assert_eq!(s.xor(a, a), f);
+    }
+
+    #[test]
+    fn import_copies_between_differently_numbered_stores() {
+        let mut from = Store::new();
+        from.prop("zz").unwrap();
+        from.prop("b").unwrap();
+        let texts = [
+            "F(a & F(b & F c))",
+            "!b U (c & (!a U d))",
+            "G(a -> X b) & (c R d) & (a <-> c) & (b xor d)",
+            "(a W b) | (c M d) | F(a | b)",
+            "true",
+            "false",
+        ];
+        let mut to = Store::new();
+        to.prop("d").unwrap();
+        for text in texts {
+            let f = from.parse(text).unwrap();
+            let g = to.import(&from, f).unwrap();
+            assert_eq!(
+                to.display(g).to_string(),
+                from.display(f).to_string(),
+                "{text}"
+            );
+            // Importing again, or parsing the text here, gives the same id.
+            assert_eq!(to.import(&from, f).unwrap(), g);
+            assert_eq!(to.parse(text).unwrap(), g, "{text}");
+            assert_eq!(to.size(g), from.size(f));
+        }
+        // A deep formula imports without recursion.
+        let mut deep = from.atom_named("a").unwrap();
+        for i in 0..120 {
+            deep = if i % 2 == 0 {
+                from.eventually(deep)
+            } else {
+                from.next(deep)
+            };
+        }
+        let g = to.import(&from, deep).unwrap();
+        assert_eq!(to.depth(g), from.depth(deep));
     }
 
     #[test]

@@ -1,0 +1,390 @@
+//! Training configuration: PPO's hyper-parameters, the curriculum, the tests, and the policy
+//! derived from the environment.
+//!
+//! Every field has a default: the paper's value where it gives one, LTL2Action's otherwise (see
+//! DESIGN.md, "Reference facts from LTL2Action"). Unknown fields are refused, so a typo in a
+//! JSON config is an error rather than a silently ignored setting.
+
+use serde::{Deserialize, Serialize};
+use siams_env::{Env, ObsMode, Space, TaskEnv, world_by_name};
+use siams_ltl::Store;
+use siams_ltl::graph::Vocabulary;
+use siams_ltl::sample::Scenario;
+use siams_policy::{
+    ActionHead, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig, PolicyConfig,
+};
+
+use crate::TrainError;
+
+/// PPO's hyper-parameters (LTL2Action's defaults; CleanRL's names).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Environments stepped in parallel (16).
+    pub envs: usize,
+    /// Steps each environment takes per rollout (128): a batch is `envs · steps` samples.
+    pub steps: usize,
+    /// Passes over the batch per update (4).
+    pub epochs: usize,
+    /// Samples per minibatch (256).
+    pub minibatch_size: usize,
+    /// Adam's learning rate (3e-4).
+    pub lr: f64,
+    /// Adam's ε (1e-8).
+    pub adam_eps: f32,
+    /// Anneal the learning rate linearly to 0 over the run (off, as LTL2Action).
+    pub anneal_lr: bool,
+    /// Discount γ (0.99).
+    pub gamma: f32,
+    /// GAE's λ (0.95).
+    pub gae_lambda: f32,
+    /// The clipping ε of the surrogate objective and of the value loss (0.2).
+    pub clip: f32,
+    /// Clip the value loss around the rollout's values with the same ε (on).
+    pub clip_value: bool,
+    /// Entropy bonus coefficient (0.01).
+    pub entropy_coef: f32,
+    /// Value loss coefficient (0.5).
+    pub value_coef: f32,
+    /// Global gradient-norm limit over all parameters, as PyTorch's `clip_grad_norm_` (0.5).
+    pub max_grad_norm: f32,
+    /// Normalise advantages per minibatch (off: LTL2Action does not; CleanRL does).
+    pub normalize_advantages: bool,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            envs: 16,
+            steps: 128,
+            epochs: 4,
+            minibatch_size: 256,
+            lr: 3e-4,
+            adam_eps: 1e-8,
+            anneal_lr: false,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip: 0.2,
+            clip_value: true,
+            entropy_coef: 0.01,
+            value_coef: 0.5,
+            max_grad_norm: 0.5,
+            normalize_advantages: false,
+        }
+    }
+}
+
+impl PpoConfig {
+    /// Samples per update: `envs · steps`.
+    pub fn batch_size(&self) -> usize {
+        self.envs * self.steps
+    }
+}
+
+/// The curriculum strategy (paper §VI-A, "Curriculum strategy").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CurriculumKind {
+    /// Symbol-number curriculum: start at level 1, train on the tasks at or below the level,
+    /// go up by one when their mean test success exceeds the threshold.
+    #[default]
+    Symbol,
+    /// Anti-curriculum: start at the highest level, train on the tasks at or above the level,
+    /// go down by one when their mean test success exceeds the threshold.
+    Anti,
+    /// No curriculum: every level's tasks from the start; tests cover all of them.
+    None,
+}
+
+impl std::str::FromStr for CurriculumKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "symbol" => Ok(CurriculumKind::Symbol),
+            "anti" => Ok(CurriculumKind::Anti),
+            "none" => Ok(CurriculumKind::None),
+            other => Err(format!(
+                "unknown curriculum `{other}` (expected symbol, anti or none)"
+            )),
+        }
+    }
+}
+
+/// The curriculum's periodic tests (paper: 20 episodes per task every 25 updates, 0.9).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TestConfig {
+    /// Episodes run for every tested task (20).
+    pub episodes_per_task: usize,
+    /// Test after every this many updates (25); 0 never tests.
+    pub every_updates: u64,
+    /// The level changes when the mean success over the tested tasks exceeds this (0.9).
+    pub threshold: f32,
+    /// Also test before the first update (off).
+    pub at_start: bool,
+    /// Act greedily (argmax / mean) in tests instead of sampling (off: LTL2Action samples).
+    pub greedy: bool,
+    /// At most this many test episodes run side by side in one batched forward (64).
+    pub parallel: usize,
+}
+
+impl Default for TestConfig {
+    fn default() -> Self {
+        TestConfig {
+            episodes_per_task: 20,
+            every_updates: 25,
+            threshold: 0.9,
+            at_start: false,
+            greedy: false,
+            parallel: 64,
+        }
+    }
+}
+
+/// Everything a training run needs; [`TrainConfig::default`] is the paper's navigation
+/// scenario 1 with SIAMS, pixels and the symbol curriculum.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// The world: `nav` or `arm`.
+    pub env: String,
+    /// The curriculum scenario: `nav1`, `nav2` or `arm`.
+    pub scenario: String,
+    /// The task-conditioning method (SIAMS).
+    pub method: Method,
+    /// The curriculum strategy (symbol).
+    pub curriculum: CurriculumKind,
+    /// The observations (pixels, the paper's 80×60 camera).
+    pub obs: ObsMode,
+    /// The run's seed: weights, environments, actions, shuffles and test seeds follow from it.
+    pub seed: u64,
+    /// Stop after this many environment steps (40 M: the paper's navigation scenario 1;
+    /// scenario 2 used 50 M, the arm 30 M).
+    pub total_steps: u64,
+    /// PPO's hyper-parameters.
+    pub ppo: PpoConfig,
+    /// The curriculum's tests.
+    pub test: TestConfig,
+    /// Threads stepping the environments natively (1; wasm always uses 1).
+    pub threads: usize,
+    /// Which state-encoder layers FiLM modulates; unset is the paper's best per world (the
+    /// last layer for `nav`, all three for `arm`).
+    pub film_layers: Option<FilmLayers>,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            env: "nav".into(),
+            scenario: "nav1".into(),
+            method: Method::Siams,
+            curriculum: CurriculumKind::Symbol,
+            obs: ObsMode::Pixels,
+            seed: 0,
+            total_steps: 40_000_000,
+            ppo: PpoConfig::default(),
+            test: TestConfig::default(),
+            threads: 1,
+            film_layers: None,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Checks every value a run depends on, naming the first field at fault.
+    pub fn validate(&self) -> Result<(), TrainError> {
+        let p = &self.ppo;
+        let positive = [
+            ("ppo.envs", p.envs),
+            ("ppo.steps", p.steps),
+            ("ppo.epochs", p.epochs),
+            ("ppo.minibatch_size", p.minibatch_size),
+            ("test.episodes_per_task", self.test.episodes_per_task),
+            ("test.parallel", self.test.parallel),
+        ];
+        for (field, value) in positive {
+            if value == 0 {
+                return Err(TrainError::config(field, "must be at least 1"));
+            }
+        }
+        if !(p.lr.is_finite() && p.lr > 0.0) {
+            return Err(TrainError::config(
+                "ppo.lr",
+                format!("must be a positive number, got {}", p.lr),
+            ));
+        }
+        let unit = [
+            ("ppo.gamma", p.gamma),
+            ("ppo.gae_lambda", p.gae_lambda),
+            ("test.threshold", self.test.threshold),
+        ];
+        for (field, value) in unit {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(TrainError::config(
+                    field,
+                    format!("must lie in [0, 1], got {value}"),
+                ));
+            }
+        }
+        let non_negative = [
+            ("ppo.adam_eps", p.adam_eps),
+            ("ppo.clip", p.clip),
+            ("ppo.entropy_coef", p.entropy_coef),
+            ("ppo.value_coef", p.value_coef),
+            ("ppo.max_grad_norm", p.max_grad_norm),
+        ];
+        for (field, value) in non_negative {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(TrainError::config(
+                    field,
+                    format!("must be a finite number ≥ 0, got {value}"),
+                ));
+            }
+        }
+        if p.clip <= 0.0 {
+            return Err(TrainError::config("ppo.clip", "must be positive (PPO's ε)"));
+        }
+        world_by_name(&self.env)?;
+        Scenario::by_name(&self.scenario)
+            .map_err(|e| TrainError::config("scenario", e.to_string()))?;
+        Ok(())
+    }
+
+    /// The scenario the config names.
+    pub fn scenario(&self) -> Result<Scenario, TrainError> {
+        Scenario::by_name(&self.scenario).map_err(|e| TrainError::config("scenario", e.to_string()))
+    }
+
+    /// One environment as the run builds them: the world joined to the scenario, specs sampled
+    /// at every reset (as the paper trains), the curriculum's first level as task source.
+    pub fn make_env(&self) -> Result<TaskEnv, TrainError> {
+        let world = world_by_name(&self.env)?;
+        let mut env = TaskEnv::new(world, self.scenario()?, self.obs)?;
+        env.set_spec_sampling(true);
+        Ok(env)
+    }
+
+    /// The vocabulary the task GNN reads: the scenario's propositions (interned in `store`,
+    /// in scenario order) over [`DEFAULT_PROP_SLOTS`] slots.
+    pub fn vocabulary(&self, store: &mut Store) -> Result<Vocabulary, TrainError> {
+        let props = self
+            .scenario()?
+            .propositions(store)
+            .map_err(|e| TrainError::Formula(e.to_string()))?;
+        Vocabulary::new(props, DEFAULT_PROP_SLOTS).map_err(|e| {
+            TrainError::config(
+                "scenario",
+                format!("its propositions do not fit the GNN vocabulary: {e}"),
+            )
+        })
+    }
+
+    /// The policy this run trains: the method, the observation kind and length and the
+    /// action head of the world, FiLM layers, and the vocabulary's size.
+    pub fn policy_config(&self) -> Result<PolicyConfig, TrainError> {
+        let env = self.make_env()?;
+        let observation = match self.obs {
+            ObsMode::Pixels => ObservationConfig::Pixels,
+            ObsMode::Features => ObservationConfig::Features {
+                len: env.observation_space().len(),
+            },
+        };
+        let action = match env.action_space() {
+            Space::Discrete { n } => ActionHead::Categorical { n: n as usize },
+            Space::Box { shape, .. } => ActionHead::Gaussian {
+                dim: shape.iter().product(),
+                mean_scale: 1.0,
+                init_log_std: 0.0,
+            },
+        };
+        let film_layers = self.film_layers.unwrap_or(match self.env.as_str() {
+            "arm" => FilmLayers::All,
+            _ => FilmLayers::Last,
+        });
+        let mut store = Store::new();
+        let vocab = self.vocabulary(&mut store)?;
+        Ok(PolicyConfig {
+            method: self.method,
+            observation,
+            action,
+            film_layers,
+            vocab_size: vocab.len(),
+            max_symbols: DEFAULT_PROP_SLOTS,
+            ..PolicyConfig::default()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_and_ltl2actions() {
+        let c = TrainConfig::default();
+        assert_eq!(c.ppo.batch_size(), 2048);
+        assert_eq!(c.ppo.minibatch_size, 256);
+        assert_eq!(c.test.episodes_per_task, 20);
+        assert_eq!(c.test.every_updates, 25);
+        assert!(!c.ppo.normalize_advantages);
+        c.validate().unwrap();
+        let json = serde_json::to_string(&c).unwrap();
+        assert_eq!(serde_json::from_str::<TrainConfig>(&json).unwrap(), c);
+        let partial: TrainConfig =
+            serde_json::from_str(r#"{"obs":"features","ppo":{"envs":4},"curriculum":"anti"}"#)
+                .unwrap();
+        assert_eq!(partial.ppo.envs, 4);
+        assert_eq!(partial.ppo.steps, 128);
+        assert_eq!(partial.curriculum, CurriculumKind::Anti);
+        assert!(serde_json::from_str::<TrainConfig>(r#"{"ppo":{"epoch":3}}"#).is_err());
+    }
+
+    #[test]
+    fn policy_follows_the_world() {
+        let nav = TrainConfig {
+            obs: ObsMode::Features,
+            ..TrainConfig::default()
+        };
+        let p = nav.policy_config().unwrap();
+        assert_eq!(p.action, ActionHead::Categorical { n: 3 });
+        assert!(matches!(p.observation, ObservationConfig::Features { len } if len > 0));
+        assert_eq!(p.vocab_size, 23);
+        let arm = TrainConfig {
+            env: "arm".into(),
+            scenario: "arm".into(),
+            ..TrainConfig::default()
+        };
+        let p = arm.policy_config().unwrap();
+        assert!(matches!(p.action, ActionHead::Gaussian { dim: 3, .. }));
+        assert_eq!(p.film_layers, FilmLayers::All);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let mut c = TrainConfig::default();
+        c.ppo.minibatch_size = 0;
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("ppo.minibatch_size")
+        );
+        let c = TrainConfig {
+            scenario: "nav9".into(),
+            ..TrainConfig::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("nav9"));
+        let c = TrainConfig {
+            env: "maze".into(),
+            ..TrainConfig::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("maze"));
+        // The arm world cannot host the navigation scenario's symbols.
+        let c = TrainConfig {
+            env: "arm".into(),
+            ..TrainConfig::default()
+        };
+        assert!(c.make_env().is_err());
+    }
+}

@@ -1,0 +1,87 @@
+//! siams-train — PPO with the SIAMS curriculum, evaluation, metrics and checkpoints.
+//!
+//! It owns training: [`PpoConfig`] and [`TrainConfig`] (LTL2Action's PPO defaults, the paper's
+//! curriculum and test settings), rollouts in CleanRL's explicit `(steps, envs)` buffers,
+//! GAE ([`gae`]), PPO's clipped losses ([`loss`]), global gradient-norm clipping as PyTorch's
+//! `clip_grad_norm_` ([`clip`]), the symbol-number curriculum and its anti/none ablations with
+//! their test history ([`curriculum`]), evaluation ([`evaluate`], [`Trainer::evaluate`]),
+//! checkpoints ([`checkpoint`]) and the incremental, async [`Trainer`] that the page steps
+//! between frames and the CLI drives with [`Trainer::step_blocking`].
+//!
+//! ```
+//! use siams_env::ObsMode;
+//! use siams_train::{PpoConfig, TestConfig, TrainConfig, Trainer};
+//!
+//! let config = TrainConfig {
+//!     obs: ObsMode::Features,
+//!     ppo: PpoConfig { envs: 2, steps: 8, minibatch_size: 8, epochs: 1, ..PpoConfig::default() },
+//!     test: TestConfig { episodes_per_task: 1, every_updates: 0, ..TestConfig::default() },
+//!     ..TrainConfig::default()
+//! };
+//! let mut trainer = Trainer::new(config).unwrap();
+//! let metrics = trainer.step_blocking().unwrap();
+//! assert_eq!((metrics.update, metrics.env_steps, metrics.level), (1, 16, 1));
+//! assert!(metrics.test_success.is_none()); // no test yet
+//!
+//! // Checkpoints resume where they left off; bad bytes are errors, not panics.
+//! let bytes = trainer.checkpoint().unwrap();
+//! let resumed = Trainer::from_checkpoint(&bytes).unwrap();
+//! assert_eq!(resumed.updates(), 1);
+//! assert!(Trainer::from_checkpoint(&bytes[..40]).is_err());
+//! ```
+//!
+//! # Choices where the references differ or are silent
+//!
+//! - **Truncation** is treated like termination (no bootstrap), as LTL2Action and CleanRL.
+//! - **Value loss**: torch-ac's `max((V − R)², (V_clip − R)²)` without CleanRL's ½, with
+//!   coefficient 0.5 (LTL2Action).
+//! - **Advantages** are not normalised by default (LTL2Action); `normalize_advantages` does it
+//!   per minibatch as CleanRL.
+//! - **Logged losses** are means over all minibatches of the update (torch-ac); CleanRL logs
+//!   the last minibatch's.
+//! - **Tests** sample actions (LTL2Action's evaluation); `test.greedy` takes the mode.
+//!   Test episodes use the same seeds at every test, `episode_seed(seed ^ TEST_STREAM, task,
+//!   k)` with `task` the task's index in the whole curriculum, so successive tests compare
+//!   the policy on the same episodes.
+//! - **Anti-curriculum** tasks are drawn among the tasks at or above the level by the
+//!   trainer, one episode ahead (the environment's own sampler only draws at or below).
+//!
+//! # burn 0.22.1, as used here
+//!
+//! - Async reads: `Tensor::into_data_async()` and `burn::tensor::Transaction::default()
+//!   .register(t)….execute_async().await` (one read for many tensors; used for every read on
+//!   the training path). `into_data`/`into_scalar` are sync.
+//! - Inference copies: `Module::valid(&self)` returns the module without autodiff; its inputs
+//!   live on `Device::flex()` (the autodiff device is `Device::flex().autodiff()`).
+//! - Gradients: `GradientsParams` has no iterator; `get/remove/register::<D>(ParamId)` with a
+//!   `ModuleVisitor` over the module give global-norm clipping ([`clip`]).
+//! - Records: no generic recorders any more; `Module::into_record()`, `ModuleRecord::
+//!   {into_bytes, from_bytes}`, `Module::try_load_record` and `ModuleOptimizer::{into_bytes,
+//!   from_bytes}` (burnpack) ([`checkpoint`]).
+#![warn(missing_docs)]
+
+mod batch;
+#[cfg(not(target_arch = "wasm32"))]
+mod block;
+pub mod checkpoint;
+pub mod clip;
+mod config;
+pub mod curriculum;
+mod error;
+mod eval;
+pub mod gae;
+pub mod loss;
+mod rollout;
+mod trainer;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use block::block_on;
+pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
+pub use config::{CurriculumKind, PpoConfig, TestConfig, TrainConfig};
+pub use curriculum::{CurriculumState, TaskResult, TestRecord};
+pub use error::TrainError;
+pub use eval::{EvalConfig, EvalReport, SpecChoice, TaskEval};
+pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics, evaluate};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,286 @@
+//! Trainer-level tests: steps, tests, evaluation and checkpoints on tiny configurations.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use siams_env::ObsMode;
+use siams_ltl::Store;
+use siams_policy::{GraphBatch, Method, Obs, PolicyInput, onehot_next, spec_tensor};
+
+use crate::checkpoint::{Parts, decode, encode};
+use crate::*;
+
+fn tiny(method: Method) -> TrainConfig {
+    TrainConfig {
+        obs: ObsMode::Features,
+        method,
+        seed: 5,
+        total_steps: 64,
+        ppo: PpoConfig {
+            envs: 2,
+            steps: 8,
+            minibatch_size: 8,
+            epochs: 2,
+            ..PpoConfig::default()
+        },
+        test: TestConfig {
+            episodes_per_task: 1,
+            every_updates: 2,
+            parallel: 4,
+            ..TestConfig::default()
+        },
+        ..TrainConfig::default()
+    }
+}
+
+/// The policy's outputs on a fixed input.
+fn outputs(trainer: &Trainer) -> Vec<f32> {
+    let device = Device::flex();
+    let model = trainer.policy().valid();
+    let mut store = Store::new();
+    let vocab = trainer.config().vocabulary(&mut store).unwrap();
+    let f = store
+        .parse("F(reach_redbox & F check_letter_left)")
+        .unwrap();
+    let len = match trainer.policy_config().observation {
+        siams_policy::ObservationConfig::Features { len } => len,
+        siams_policy::ObservationConfig::Pixels => unreachable!(),
+    };
+    let rows: Vec<f32> = (0..2 * len).map(|i| (i as f32 * 0.37).sin()).collect();
+    let input = PolicyInput {
+        obs: Obs::features_from_rows(&rows, 2, len, &device).unwrap(),
+        spec: spec_tensor(&[[0.1, -0.2, 0.3, 0.0, 0.5]; 2], &device).unwrap(),
+        next_symbol: onehot_next(&[Some(1), Some(2)], 8, &device).unwrap(),
+        tasks: GraphBatch::build(&store, &vocab, &[f, f], &device).unwrap(),
+    };
+    let out = model.forward(&input).unwrap();
+    let siams_policy::DistParams::Categorical { logits } = out.dist else {
+        unreachable!()
+    };
+    let mut v = logits.into_data().try_to_vec::<f32>().unwrap();
+    v.extend(out.value.into_data().try_to_vec::<f32>().unwrap());
+    v
+}
+
+#[test]
+fn steps_count_and_test_on_schedule() {
+    let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
+    let m1 = t.step_blocking().unwrap();
+    assert_eq!((m1.update, m1.env_steps), (1, 16));
+    assert!(m1.tests.is_none() && m1.test_success.is_none());
+    for x in [
+        m1.policy_loss,
+        m1.value_loss,
+        m1.entropy,
+        m1.approx_kl,
+        m1.grad_norm,
+    ] {
+        assert!(x.is_finite(), "{m1:?}");
+    }
+    // Three actions: the initial entropy is close to ln 3.
+    assert!(
+        m1.entropy > 0.9 && m1.entropy <= 3f32.ln() + 1e-4,
+        "{}",
+        m1.entropy
+    );
+    let m2 = t.step_blocking().unwrap();
+    let tests = m2.tests.as_ref().expect("a test at update 2");
+    assert_eq!(tests.len(), 4, "the four level-1 tasks");
+    assert!(
+        tests
+            .iter()
+            .all(|r| r.level == 1 && (0.0..=1.0).contains(&r.success))
+    );
+    assert!(m2.test_success.is_some());
+    assert_eq!(t.curriculum().history.len(), 1);
+    assert!(!t.done());
+    let json = serde_json::to_value(&m2).unwrap();
+    for key in [
+        "update",
+        "sps",
+        "policy_loss",
+        "clip_frac",
+        "explained_variance",
+        "tests",
+    ] {
+        assert!(json.get(key).is_some(), "{key} missing in {json}");
+    }
+    t.step_blocking().unwrap();
+    t.step_blocking().unwrap();
+    assert!(t.done());
+}
+
+#[test]
+fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
+    let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
+    t.step_blocking().unwrap();
+    t.step_blocking().unwrap();
+    let bytes = t.checkpoint().unwrap();
+    let mut resumed = Trainer::from_checkpoint(&bytes).unwrap();
+    assert_eq!(outputs(&t), outputs(&resumed));
+    assert_eq!(resumed.updates(), 2);
+    assert_eq!(resumed.env_steps(), 32);
+    assert_eq!(resumed.curriculum(), t.curriculum());
+    assert_eq!(resumed.config(), t.config());
+    let m = resumed.step_blocking().unwrap();
+    assert_eq!((m.update, m.env_steps), (3, 48));
+    // A second checkpoint of the resumed run reads back too.
+    let again = Trainer::from_checkpoint(&resumed.checkpoint().unwrap()).unwrap();
+    assert_eq!(again.updates(), 3);
+
+    let path = std::env::temp_dir().join(format!("siams-train-{}.ckpt", std::process::id()));
+    resumed.save(&path).unwrap();
+    assert_eq!(Trainer::load(&path).unwrap().updates(), 3);
+    std::fs::remove_file(&path).ok();
+    let err = Trainer::load(path.with_extension("missing")).err().unwrap();
+    assert!(matches!(err, TrainError::Io { .. }), "{err}");
+}
+
+#[test]
+fn bad_checkpoints_say_what_is_wrong() {
+    let t = Trainer::new(tiny(Method::Siams)).unwrap();
+    let good = t.checkpoint().unwrap();
+    let err = |bytes: &[u8]| Trainer::from_checkpoint(bytes).err().expect("an error");
+
+    assert_eq!(
+        err(b"PK\x03\x04 not a checkpoint"),
+        TrainError::NotACheckpoint
+    );
+    assert_eq!(err(b""), TrainError::NotACheckpoint);
+    assert!(matches!(err(&good[..20]), TrainError::Truncated { .. }));
+    let cut = err(&good[..good.len() - 7]);
+    assert!(matches!(cut, TrainError::Truncated { expected, got } if expected == got + 7));
+
+    let mut version = good.clone();
+    version[8..12].copy_from_slice(&7u32.to_le_bytes());
+    let e = err(&version);
+    assert_eq!(
+        e,
+        TrainError::UnsupportedVersion {
+            found: 7,
+            supported: CHECKPOINT_VERSION
+        }
+    );
+    assert!(e.to_string().contains("version 7"));
+
+    let mut flipped = good.clone();
+    let mid = good.len() / 2;
+    flipped[mid] ^= 0x40;
+    assert!(matches!(err(&flipped), TrainError::Corrupted(_)));
+    let mut longer = good.clone();
+    longer.push(0);
+    assert!(matches!(err(&longer), TrainError::Corrupted(_)));
+
+    // Well-formed containers whose parts disagree.
+    let Parts { sections } = decode(&good).unwrap();
+    let naive = Trainer::new(tiny(Method::Naive))
+        .unwrap()
+        .checkpoint()
+        .unwrap();
+    let naive = decode(&naive).unwrap().sections;
+    let spliced = encode(&Parts {
+        sections: [
+            sections[0].clone(),
+            sections[1].clone(),
+            naive[2].clone(),
+            naive[3].clone(),
+        ],
+    });
+    let e = err(&spliced);
+    assert!(matches!(e, TrainError::Mismatch(_)), "{e}");
+    assert!(e.to_string().contains("Siams"), "{e}");
+
+    let bad_config = encode(&Parts {
+        sections: [
+            br#"{"methd":"care"}"#.to_vec(),
+            sections[1].clone(),
+            sections[2].clone(),
+            sections[3].clone(),
+        ],
+    });
+    assert!(err(&bad_config).to_string().contains("configuration"));
+    let garbage_weights = encode(&Parts {
+        sections: [
+            sections[0].clone(),
+            sections[1].clone(),
+            b"not burnpack".to_vec(),
+            sections[3].clone(),
+        ],
+    });
+    assert!(matches!(err(&garbage_weights), TrainError::Corrupted(_)));
+}
+
+#[test]
+fn evaluation_reports_every_task() {
+    let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
+    let eval = EvalConfig {
+        tasks: vec![
+            "F reach_redbox".into(),
+            "F(check_letter_left & F reach_bluebox)".into(),
+        ],
+        episodes: 3,
+        parallel: 4,
+        ..EvalConfig::default()
+    };
+    let report = t.evaluate_blocking(&eval).unwrap();
+    assert_eq!(report.tasks.len(), 2);
+    for task in &report.tasks {
+        assert_eq!(task.episodes, 3);
+        assert!((0.0..=1.0).contains(&task.success_rate));
+        assert!(task.mean_length >= 1.0 && task.mean_length <= 150.0);
+    }
+    // The free function on the same policy and seeds gives the same report.
+    let free = block_on(evaluate(t.policy(), t.config(), &eval)).unwrap();
+    assert_eq!(free, report);
+    // Given specs and unknown propositions.
+    let spec = siams_spec::SymbolSpec::Reach(siams_spec::ReachSpec {
+        distance: siams_spec::REACH_DISTANCE,
+    });
+    let given = EvalConfig {
+        specs: SpecChoice::Given(vec![("reach_redbox".into(), spec)]),
+        ..eval.clone()
+    };
+    t.evaluate_blocking(&given).unwrap();
+    let unknown = EvalConfig {
+        tasks: vec!["F open_door".into()],
+        ..eval
+    };
+    let e = t.evaluate_blocking(&unknown).unwrap_err();
+    assert!(e.to_string().contains("open_door"), "{e}");
+}
+
+#[test]
+fn anti_and_none_train_on_their_levels() {
+    for kind in [CurriculumKind::Anti, CurriculumKind::None] {
+        let config = TrainConfig {
+            curriculum: kind,
+            ..tiny(Method::Siams)
+        };
+        let mut t = Trainer::new(config).unwrap();
+        assert_eq!(t.level(), 4);
+        let m = t.step_blocking().unwrap();
+        assert_eq!(m.level, 4);
+        let m = t.step_blocking().unwrap();
+        let tests = m.tests.unwrap();
+        let expected = if kind == CurriculumKind::Anti {
+            24
+        } else {
+            4 + 12 + 24 + 24
+        };
+        assert_eq!(tests.len(), expected, "{kind:?}");
+    }
+}
+
+#[test]
+fn an_arm_run_steps_with_continuous_actions() {
+    let config = TrainConfig {
+        env: "arm".into(),
+        scenario: "arm".into(),
+        ..tiny(Method::Siams)
+    };
+    let mut t = Trainer::new(config).unwrap();
+    let m = t.step_blocking().unwrap();
+    assert!(m.policy_loss.is_finite() && m.entropy.is_finite());
+}
+
+#[allow(dead_code)]
+fn _tensor_type_check(_: Tensor<1>) {}

@@ -1,0 +1,821 @@
+//! The incremental [`Trainer`]: one [`step`](Trainer::step) is one rollout, one PPO update
+//! and, when due, one curriculum test.
+//!
+//! Every read of tensor data is async ([`Transaction::execute_async`]), so the page can await
+//! `step()` in a worker or between animation frames; natively [`Trainer::step_blocking`]
+//! drives the same future.
+//!
+//! # Determinism
+//!
+//! The initial weights follow `seed` (burn's device RNG is seeded with it just before the
+//! network is built and every parameter is materialised at once: burn initialises lazily and
+//! its seed is process-global, so two trainers built concurrently in one process may swap
+//! draws). Environment episodes follow `episode_seed(seed, env, episode)`; action noise,
+//! minibatch shuffles and anti-curriculum task picks come from one ChaCha8 stream seeded from
+//! `seed`; tests use `seed ^ TEST_STREAM` (see [`TEST_STREAM`]).
+//!
+//! [`Transaction::execute_async`]: burn::tensor::Transaction::execute_async
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use siams_env::{Env, ObsMode, Space, TaskSource, VecEnv, episode_seed};
+use siams_policy::{Actions, ActorCritic, PolicyConfig};
+use web_time::Instant;
+
+use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
+use crate::clip::clip_grad_norm;
+use crate::curriculum::{CurriculumState, TaskResult};
+use crate::eval::{
+    Actor, EpisodeJob, EpisodeRunner, EvalConfig, EvalReport, RunSettings, SpecChoice, jobs_for,
+    summarise,
+};
+use crate::gae::{explained_variance, gae};
+use crate::loss::{PpoInputs, ppo_loss};
+use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
+use crate::{CurriculumKind, TrainConfig, TrainError};
+
+/// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
+/// tests never replay training episodes.
+pub const TEST_STREAM: u64 = 0x7E57_5EED_7E57_5EED;
+/// The environment index of [`episode_seed`] that seeds the trainer's own RNG stream.
+const RNG_STREAM: u64 = u64::MAX;
+/// The environment index of [`episode_seed`] whose episodes seed a resumed run's batch.
+const RESUME_STREAM: u64 = u64::MAX - 1;
+
+/// What one [`Trainer::step`] did, with CleanRL's metric names.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UpdateMetrics {
+    /// Updates done (this one included).
+    pub update: u64,
+    /// Environment steps done (this update's included).
+    pub env_steps: u64,
+    /// The curriculum level after this update (and its test, if one ran).
+    pub level: usize,
+    /// The mean success over the tested tasks at the latest test (`null` before the first).
+    pub test_success: Option<f32>,
+    /// Environment steps per second of this update's rollout and optimisation.
+    pub sps: f32,
+    /// The learning rate used.
+    pub lr: f64,
+    /// The clipped surrogate loss, averaged over the update's minibatches.
+    pub policy_loss: f32,
+    /// The value loss, averaged over the minibatches.
+    pub value_loss: f32,
+    /// The policy's entropy, averaged over the minibatches.
+    pub entropy: f32,
+    /// `mean((ratio − 1) − log ratio)`, averaged over the minibatches.
+    pub approx_kl: f32,
+    /// The fraction of samples whose ratio was clipped, averaged over the minibatches.
+    pub clip_frac: f32,
+    /// `1 − Var(R − V) / Var(R)` over the rollout (`null` when the returns do not vary).
+    pub explained_variance: Option<f32>,
+    /// The global gradient norm before clipping, averaged over the minibatches.
+    pub grad_norm: f32,
+    /// The mean return of the episodes that ended during the rollout (`null` if none did).
+    pub episode_return: Option<f32>,
+    /// Their success rate (`null` if none ended).
+    pub episode_success: Option<f32>,
+    /// How many episodes ended during the rollout.
+    pub episodes: usize,
+    /// On updates that ran a test: every tested task's success.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tests: Option<Vec<TaskResult>>,
+}
+
+/// The counters and RNG a checkpoint carries besides weights and the optimizer.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct TrainerState {
+    pub updates: u64,
+    pub env_steps: u64,
+    pub curriculum: CurriculumState,
+    pub rng: RngState,
+}
+
+/// A ChaCha8 stream's exact position.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct RngState {
+    pub seed: [u8; 32],
+    pub stream: u64,
+    pub word_pos_hi: u64,
+    pub word_pos_lo: u64,
+}
+
+impl RngState {
+    pub fn of(rng: &ChaCha8Rng) -> Self {
+        let pos = rng.get_word_pos();
+        RngState {
+            seed: rng.get_seed(),
+            stream: rng.get_stream(),
+            word_pos_hi: (pos >> 64) as u64,
+            word_pos_lo: pos as u64,
+        }
+    }
+
+    pub fn restore(&self) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::from_seed(self.seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos((u128::from(self.word_pos_hi) << 64) | u128::from(self.word_pos_lo));
+        rng
+    }
+}
+
+/// Materialises every lazily initialised parameter, in module order.
+struct Materialise;
+
+impl ModuleVisitor for Materialise {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let _ = param.val();
+    }
+}
+
+/// PPO with a curriculum over one [`VecEnv`], stepped one update at a time.
+pub struct Trainer {
+    pub(crate) config: TrainConfig,
+    policy_config: PolicyConfig,
+    device: Device,
+    infer_device: Device,
+    pub(crate) model: ActorCritic,
+    pub(crate) optim: ModuleOptimizer,
+    envs: VecEnv,
+    action_space: Space,
+    obs_len: usize,
+    space: TaskSpace,
+    runner: EpisodeRunner,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) curriculum: CurriculumState,
+    /// Every curriculum task's text, level by level (index 0 is level 1).
+    tasks: Vec<Vec<String>>,
+    pub(crate) updates: u64,
+    pub(crate) env_steps: u64,
+    rollout: Rollout,
+    gathered: Gathered,
+}
+
+impl Trainer {
+    /// Builds the environments, the policy (on `Device::flex().autodiff()`) and Adam for
+    /// `config`, after [validating](TrainConfig::validate) it.
+    pub fn new(config: TrainConfig) -> Result<Trainer, TrainError> {
+        let seed = config.seed;
+        Trainer::build(config, seed)
+    }
+
+    /// [`Trainer::new`] whose environment batch is seeded with `env_seed`.
+    pub(crate) fn build(config: TrainConfig, env_seed: u64) -> Result<Trainer, TrainError> {
+        config.validate()?;
+        let policy_config = config.policy_config()?;
+        let infer_device = Device::flex();
+        let device = infer_device.clone().autodiff();
+        device.seed(config.seed);
+        let model = policy_config.init(&device)?;
+        model.visit(&mut Materialise);
+        let optim = AdamConfig::new().with_epsilon(config.ppo.adam_eps).init();
+        let space = TaskSpace::new(&config)?;
+
+        let probe = config.make_env()?;
+        let curriculum = CurriculumState::new(
+            config.curriculum,
+            probe.curriculum().max_level(),
+            config.test.threshold,
+        );
+        let tasks: Vec<Vec<String>> = (1..=probe.curriculum().max_level())
+            .map(|level| {
+                probe
+                    .curriculum()
+                    .tasks(level)
+                    .iter()
+                    .map(|t| probe.store().display(t.formula).to_string())
+                    .collect()
+            })
+            .collect();
+        let action_space = probe.action_space();
+        let obs_len = probe.observation_space().len();
+        let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
+        let mut envs = Vec::with_capacity(config.ppo.envs);
+        for _ in 0..config.ppo.envs {
+            let mut env = config.make_env()?;
+            env.set_task_source(initial_source(&env, &curriculum, &mut rng));
+            envs.push(env);
+        }
+        let mut envs = VecEnv::new(envs, env_seed)?;
+        envs.set_threads(config.threads);
+        Ok(Trainer {
+            config,
+            policy_config,
+            device,
+            infer_device,
+            model,
+            optim,
+            envs,
+            action_space,
+            obs_len,
+            space,
+            runner: EpisodeRunner::default(),
+            rng,
+            curriculum,
+            tasks,
+            updates: 0,
+            env_steps: 0,
+            rollout: Rollout::default(),
+            gathered: Gathered::default(),
+        })
+    }
+
+    /// Rebuilds the environment batch for a resumed run: seeded by `(seed, updates)`, with the
+    /// curriculum's current task sources.
+    pub(crate) fn reseed_envs(&mut self) -> Result<(), TrainError> {
+        let env_seed = episode_seed(self.config.seed, RESUME_STREAM, self.updates);
+        let mut envs = Vec::with_capacity(self.config.ppo.envs);
+        for _ in 0..self.config.ppo.envs {
+            let mut env = self.config.make_env()?;
+            env.set_task_source(initial_source(&env, &self.curriculum, &mut self.rng));
+            envs.push(env);
+        }
+        self.envs = VecEnv::new(envs, env_seed)?;
+        self.envs.set_threads(self.config.threads);
+        self.space.forget(Pool::Train);
+        Ok(())
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// The policy's configuration (derived from the training configuration).
+    pub fn policy_config(&self) -> &PolicyConfig {
+        &self.policy_config
+    }
+
+    /// The policy being trained (on the autodiff device; `.valid()` gives a plain copy).
+    pub fn policy(&self) -> &ActorCritic {
+        &self.model
+    }
+
+    /// Updates done.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// Environment steps done.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+
+    /// The current curriculum level.
+    pub fn level(&self) -> usize {
+        self.curriculum.level
+    }
+
+    /// The curriculum's state and test history.
+    pub fn curriculum(&self) -> &CurriculumState {
+        &self.curriculum
+    }
+
+    /// Every curriculum task's formula text at `level` (1-based; empty outside the levels).
+    pub fn tasks(&self, level: usize) -> &[String] {
+        level
+            .checked_sub(1)
+            .and_then(|i| self.tasks.get(i))
+            .map_or(&[], Vec::as_slice)
+    }
+
+    /// Whether the configured number of environment steps has been reached.
+    pub fn done(&self) -> bool {
+        self.env_steps >= self.config.total_steps
+    }
+
+    /// One rollout and one PPO update, then a curriculum test when one is due (every
+    /// `test.every_updates` updates, and before the first with `test.at_start`).
+    pub async fn step(&mut self) -> Result<UpdateMetrics, TrainError> {
+        let mut tests = None;
+        if self.updates == 0 && self.config.test.at_start && self.curriculum.history.is_empty() {
+            tests = Some(self.test().await?);
+        }
+        let started = Instant::now();
+        let lr = self.learning_rate();
+        let (episodes, returns, successes) = self.collect().await?;
+        let stats = self.update(lr).await?;
+        let batch = self.rollout.len() as u64;
+        self.updates += 1;
+        self.env_steps += batch;
+        let seconds = started.elapsed().as_secs_f64();
+        let every = self.config.test.every_updates;
+        if every > 0 && self.updates.is_multiple_of(every) {
+            tests = Some(self.test().await?);
+        }
+        let ev = explained_variance(&self.rollout.values, &self.rollout.returns);
+        Ok(UpdateMetrics {
+            update: self.updates,
+            env_steps: self.env_steps,
+            level: self.curriculum.level,
+            test_success: self.curriculum.latest().map(|t| t.mean_success),
+            sps: if seconds > 0.0 {
+                (batch as f64 / seconds) as f32
+            } else {
+                0.0
+            },
+            lr,
+            policy_loss: stats[0],
+            value_loss: stats[1],
+            entropy: stats[2],
+            approx_kl: stats[3],
+            clip_frac: stats[4],
+            grad_norm: stats[5],
+            explained_variance: (!ev.is_nan()).then_some(ev),
+            episode_return: (episodes > 0).then(|| returns / episodes as f32),
+            episode_success: (episodes > 0).then(|| successes as f32 / episodes as f32),
+            episodes,
+            tests,
+        })
+    }
+
+    /// [`Trainer::step`], blocking on the future (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn step_blocking(&mut self) -> Result<UpdateMetrics, TrainError> {
+        crate::block_on(self.step())
+    }
+
+    fn learning_rate(&self) -> f64 {
+        let p = &self.config.ppo;
+        if !p.anneal_lr {
+            return p.lr;
+        }
+        let total = self
+            .config
+            .total_steps
+            .div_ceil(p.batch_size() as u64)
+            .max(1);
+        let frac = 1.0 - (self.updates as f64 / total as f64);
+        p.lr * frac.max(0.0)
+    }
+
+    /// Fills the rollout buffer; returns (episodes ended, their return sum, successes).
+    async fn collect(&mut self) -> Result<(usize, f32, usize), TrainError> {
+        let (steps, n) = (self.config.ppo.steps, self.config.ppo.envs);
+        let model = self.model.valid();
+        let dim = match self.action_space {
+            Space::Discrete { .. } => 0,
+            Space::Box { .. } => self.action_space.len(),
+        };
+        self.rollout.clear(steps, n, self.obs_len, dim);
+        let max_symbols = self.policy_config.max_symbols;
+        let (mut episodes, mut return_sum, mut successes) = (0usize, 0.0f32, 0usize);
+        let mut env_actions = Vec::with_capacity(n);
+        for t in 0..steps {
+            self.record_obs()?;
+            let base = t * n;
+            let value_input = {
+                let r = &self.rollout;
+                let batch = HostBatch {
+                    obs: step_obs(r, base, n),
+                    specs: &r.specs[base..],
+                    next: &r.next[base..],
+                    formulas: &r.formulas[base..],
+                };
+                self.space.input(&batch, max_symbols, &self.infer_device)?
+            };
+            let out = model.forward(&value_input)?;
+            let noise = out.dist.draw_noise(&mut self.rng, &self.infer_device);
+            let actions = out.dist.sample(noise)?;
+            let log_prob = out.dist.log_prob(&actions)?;
+            let (actions, floats) = read_batch(actions, vec![log_prob, out.value]).await?;
+            self.rollout.log_probs.extend_from_slice(&floats[0]);
+            self.rollout.values.extend_from_slice(&floats[1]);
+            env_actions.clear();
+            for e in 0..n {
+                env_actions.push(self.action_space.clip(&actions.action(e)));
+            }
+            match actions {
+                HostActions::Discrete(a) => self.rollout.actions.extend_from_slice(&a),
+                HostActions::Continuous(v, _) => self.rollout.continuous.extend_from_slice(&v),
+            }
+            self.envs.step(&env_actions)?;
+            self.rollout.rewards.extend_from_slice(self.envs.rewards());
+            let ended: Vec<bool> = self
+                .envs
+                .terminated()
+                .iter()
+                .zip(self.envs.truncated())
+                .map(|(a, b)| *a || *b)
+                .collect();
+            for summary in self.envs.drain_finished() {
+                episodes += 1;
+                return_sum += summary.episode_return;
+                successes += usize::from(summary.success);
+            }
+            if self.curriculum.kind == CurriculumKind::Anti {
+                for (e, &done) in ended.iter().enumerate() {
+                    if done && let Some(env) = self.envs.env_mut(e) {
+                        let source = initial_source(env, &self.curriculum, &mut self.rng);
+                        env.set_task_source(source);
+                    }
+                }
+            }
+            self.rollout.dones.extend_from_slice(&ended);
+        }
+        // Bootstrap values of the observations after the last step.
+        let rows = self.current_rows()?;
+        let input = self.space.input(
+            &HostBatch {
+                obs: match self.config.obs {
+                    ObsMode::Pixels => HostObs::Pixels(self.envs.pixels()),
+                    ObsMode::Features => HostObs::Features(self.envs.features(), self.obs_len),
+                },
+                specs: &rows.0,
+                next: &rows.1,
+                formulas: &rows.2,
+            },
+            max_symbols,
+            &self.infer_device,
+        )?;
+        let value = model.forward(&input)?.value;
+        let last = read_floats(vec![value]).await?;
+        self.rollout.last_values = last.into_iter().next().unwrap_or_default();
+        let p = &self.config.ppo;
+        let (adv, ret) = gae(
+            &self.rollout.rewards,
+            &self.rollout.values,
+            &self.rollout.dones,
+            &self.rollout.last_values,
+            p.gamma,
+            p.gae_lambda,
+        );
+        self.rollout.advantages = adv;
+        self.rollout.returns = ret;
+        Ok((episodes, return_sum, successes))
+    }
+
+    /// The spec vectors, next symbols and shared formulas of the batch's current episodes.
+    #[allow(clippy::type_complexity)]
+    fn current_rows(
+        &mut self,
+    ) -> Result<
+        (
+            Vec<[f32; siams_spec::SPEC_DIM]>,
+            Vec<Option<usize>>,
+            Vec<siams_ltl::Formula>,
+        ),
+        TrainError,
+    > {
+        let n = self.envs.len();
+        let (mut specs, mut next, mut formulas) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for e in 0..n {
+            let Some(env) = self.envs.env(e) else {
+                continue;
+            };
+            specs.push(env.next_spec_vector());
+            next.push(env.next_symbol());
+            formulas.push(self.space.shared(Pool::Train, e, env, env.formula())?);
+        }
+        Ok((specs, next, formulas))
+    }
+
+    /// Appends the batch's current observations, specs, next symbols and formulas.
+    fn record_obs(&mut self) -> Result<(), TrainError> {
+        match self.config.obs {
+            ObsMode::Pixels => self.rollout.pixels.extend_from_slice(self.envs.pixels()),
+            ObsMode::Features => self
+                .rollout
+                .features
+                .extend_from_slice(self.envs.features()),
+        }
+        let (specs, next, formulas) = self.current_rows()?;
+        self.rollout.specs.extend(specs);
+        self.rollout.next.extend(next);
+        self.rollout.formulas.extend(formulas);
+        Ok(())
+    }
+
+    /// `epochs` passes of minibatch PPO over the rollout; returns the mean of (policy loss,
+    /// value loss, entropy, approx KL, clip fraction, grad norm) over the minibatches.
+    async fn update(&mut self, lr: f64) -> Result<[f32; 6], TrainError> {
+        let p = self.config.ppo.clone();
+        let n = self.rollout.len();
+        let minibatch = p.minibatch_size.min(n).max(1);
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut logged: Vec<Tensor<1>> = Vec::new();
+        let max_symbols = self.policy_config.max_symbols;
+        let device = self.device.clone();
+        for _ in 0..p.epochs {
+            shuffle(&mut order, &mut self.rng);
+            for chunk in order.chunks(minibatch) {
+                let input = {
+                    let batch = self.rollout.gather(chunk, &mut self.gathered);
+                    self.space.input(&batch, max_symbols, &device)?
+                };
+                let r = &self.rollout;
+                let actions = if r.action_dim == 0 {
+                    let a: Vec<u32> = chunk.iter().map(|&i| r.actions[i]).collect();
+                    Actions::discrete(&a, &device)
+                } else {
+                    let d = r.action_dim;
+                    let rows: Vec<f32> = chunk
+                        .iter()
+                        .flat_map(|&i| r.continuous[i * d..(i + 1) * d].iter().copied())
+                        .collect();
+                    Actions::continuous(&rows, d, &device)?
+                };
+                let pick = |v: &[f32]| -> Vec<f32> { chunk.iter().map(|&i| v[i]).collect() };
+                let mut adv = pick(&r.advantages);
+                if p.normalize_advantages {
+                    normalise(&mut adv);
+                }
+                let vector = |v: Vec<f32>| {
+                    let len = v.len();
+                    Tensor::<1>::from_data(TensorData::new(v, [len]), &device)
+                };
+                let out = self.model.forward(&input)?;
+                let terms = ppo_loss(
+                    PpoInputs {
+                        new_log_prob: out.dist.log_prob(&actions)?,
+                        entropy: out.dist.entropy(),
+                        value: out.value,
+                        old_log_prob: vector(pick(&r.log_probs)),
+                        old_value: vector(pick(&r.values)),
+                        advantages: vector(adv),
+                        returns: vector(pick(&r.returns)),
+                    },
+                    &p,
+                );
+                let grads = terms.loss.backward();
+                let mut grads = GradientsParams::from_grads(grads, &self.model);
+                let norm = clip_grad_norm(&self.model, &mut grads, p.max_grad_norm);
+                let model = self.model.clone();
+                self.model = self.optim.step(lr, model, grads);
+                logged.extend([
+                    terms.policy_loss.inner(),
+                    terms.value_loss.inner(),
+                    terms.entropy.inner(),
+                    terms.approx_kl.inner(),
+                    terms.clip_frac.inner(),
+                    norm.map_or_else(|| Tensor::zeros([1], &self.infer_device), Tensor::inner),
+                ]);
+            }
+        }
+        let values = read_floats(logged).await?;
+        let mut sums = [0.0f32; 6];
+        let mut count = 0usize;
+        for group in values.chunks(6) {
+            for (k, v) in group.iter().enumerate() {
+                sums[k] += v.first().copied().unwrap_or(0.0);
+            }
+            count += 1;
+        }
+        Ok(sums.map(|s| s / count.max(1) as f32))
+    }
+
+    /// Runs a curriculum test of the active levels' tasks, records it and applies the
+    /// strategy's rule; returns every tested task's success.
+    async fn test(&mut self) -> Result<Vec<TaskResult>, TrainError> {
+        let per_task = self.config.test.episodes_per_task;
+        let base = self.config.seed ^ TEST_STREAM;
+        let mut tested: Vec<(String, usize)> = Vec::new();
+        let mut jobs: Vec<EpisodeJob> = Vec::new();
+        let mut global = 0u64;
+        for (i, level_tasks) in self.tasks.iter().enumerate() {
+            let level = i + 1;
+            let active = self.curriculum.active_levels().contains(&level);
+            for task in level_tasks {
+                if active {
+                    tested.push((task.clone(), level));
+                    for k in 0..per_task {
+                        jobs.push(EpisodeJob {
+                            task: task.clone(),
+                            seed: episode_seed(base, global, k as u64),
+                        });
+                    }
+                }
+                global += 1;
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(
+            base,
+            RNG_STREAM,
+            self.curriculum.history.len() as u64,
+        ));
+        let model = self.model.valid();
+        let outcomes = self
+            .runner
+            .run(
+                &self.config,
+                Actor {
+                    model: &model,
+                    device: &self.infer_device,
+                    space: &mut self.space,
+                },
+                &jobs,
+                RunSettings {
+                    specs: &SpecChoice::Sampled,
+                    greedy: self.config.test.greedy,
+                    parallel: self.config.test.parallel,
+                },
+                &mut rng,
+            )
+            .await?;
+        let results: Vec<TaskResult> = tested
+            .iter()
+            .enumerate()
+            .map(|(i, (task, level))| {
+                let chunk = &outcomes[i * per_task..(i + 1) * per_task];
+                TaskResult {
+                    task: task.clone(),
+                    level: *level,
+                    success: chunk.iter().filter(|o| o.success).count() as f32 / per_task as f32,
+                }
+            })
+            .collect();
+        let record = self
+            .curriculum
+            .record(self.updates, self.env_steps, results.clone());
+        if record.new_level.is_some() {
+            self.apply_level();
+        }
+        Ok(results)
+    }
+
+    /// Points the training environments' next episodes at the curriculum's active levels.
+    fn apply_level(&mut self) {
+        match self.curriculum.kind {
+            CurriculumKind::Symbol | CurriculumKind::None => {
+                let level = *self.curriculum.active_levels().end();
+                for env in self.envs.envs_mut() {
+                    env.set_task_source(TaskSource::Curriculum { level });
+                }
+            }
+            // Anti picks each episode's task when the previous one ends (see `initial_source`).
+            CurriculumKind::Anti => {}
+        }
+    }
+
+    /// Evaluates the current policy on `eval`'s tasks (every curriculum task when none are
+    /// given).
+    pub async fn evaluate(&mut self, eval: &EvalConfig) -> Result<EvalReport, TrainError> {
+        let tasks = if eval.tasks.is_empty() {
+            self.tasks.iter().flatten().cloned().collect()
+        } else {
+            eval.tasks.clone()
+        };
+        let model = self.model.valid();
+        run_eval(
+            &self.config,
+            &model,
+            &self.infer_device,
+            &mut self.space,
+            &mut self.runner,
+            &tasks,
+            eval,
+        )
+        .await
+    }
+
+    /// [`Trainer::evaluate`], blocking on the future (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn evaluate_blocking(&mut self, eval: &EvalConfig) -> Result<EvalReport, TrainError> {
+        crate::block_on(self.evaluate(eval))
+    }
+}
+
+/// Evaluates `policy` (any device; a plain copy runs on `Device::flex()`) in environments built
+/// from `config` on `eval`'s tasks (every curriculum task of the scenario when none are given).
+pub async fn evaluate(
+    policy: &ActorCritic,
+    config: &TrainConfig,
+    eval: &EvalConfig,
+) -> Result<EvalReport, TrainError> {
+    config.validate()?;
+    let mut space = TaskSpace::new(config)?;
+    let mut runner = EpisodeRunner::default();
+    let tasks = if eval.tasks.is_empty() {
+        let probe = config.make_env()?;
+        let c = probe.curriculum();
+        (1..=c.max_level())
+            .flat_map(|l| c.tasks(l).iter())
+            .map(|t| probe.store().display(t.formula).to_string())
+            .collect()
+    } else {
+        eval.tasks.clone()
+    };
+    let model = policy.valid();
+    run_eval(
+        config,
+        &model,
+        &Device::flex(),
+        &mut space,
+        &mut runner,
+        &tasks,
+        eval,
+    )
+    .await
+}
+
+async fn run_eval(
+    config: &TrainConfig,
+    model: &ActorCritic,
+    device: &Device,
+    space: &mut TaskSpace,
+    runner: &mut EpisodeRunner,
+    tasks: &[String],
+    eval: &EvalConfig,
+) -> Result<EvalReport, TrainError> {
+    if eval.episodes == 0 {
+        return Err(TrainError::config("eval.episodes", "must be at least 1"));
+    }
+    let jobs = jobs_for(tasks, eval.episodes, eval.seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(eval.seed, RNG_STREAM, 0));
+    let outcomes = runner
+        .run(
+            config,
+            Actor {
+                model,
+                device,
+                space,
+            },
+            &jobs,
+            RunSettings {
+                specs: &eval.specs,
+                greedy: eval.greedy,
+                parallel: eval.parallel,
+            },
+            &mut rng,
+        )
+        .await?;
+    Ok(summarise(tasks, &outcomes, eval.episodes))
+}
+
+/// Observation rows `base..base + n` of the rollout.
+fn step_obs(r: &Rollout, base: usize, n: usize) -> HostObs<'_> {
+    let len = r.obs_len;
+    if r.pixels.is_empty() {
+        HostObs::Features(&r.features[base * len..(base + n) * len], len)
+    } else {
+        HostObs::Pixels(&r.pixels[base * len..(base + n) * len])
+    }
+}
+
+/// The task source of an environment's next episode under `curriculum`: the curriculum's
+/// levels for Symbol and None; for Anti, one task drawn uniformly among the tasks at or
+/// above the level (fixed for that episode — the environment's sampler only draws at or
+/// below a level). An anti pick made before the level drops is still inside the new, larger
+/// task set.
+fn initial_source(
+    env: &siams_env::TaskEnv,
+    curriculum: &CurriculumState,
+    rng: &mut ChaCha8Rng,
+) -> TaskSource {
+    match curriculum.kind {
+        CurriculumKind::Symbol | CurriculumKind::None => TaskSource::Curriculum {
+            level: *curriculum.active_levels().end(),
+        },
+        CurriculumKind::Anti => {
+            let c = env.curriculum();
+            let levels = curriculum.active_levels();
+            let count: usize = levels.clone().map(|l| c.tasks(l).len()).sum();
+            if count == 0 {
+                return TaskSource::Curriculum {
+                    level: curriculum.level,
+                };
+            }
+            let mut i = rng.random_range(0..count);
+            for l in levels {
+                let tasks = c.tasks(l);
+                if i < tasks.len() {
+                    return TaskSource::Fixed(tasks[i].formula);
+                }
+                i -= tasks.len();
+            }
+            TaskSource::Curriculum {
+                level: curriculum.level,
+            }
+        }
+    }
+}
+
+/// Fisher–Yates with the trainer's RNG.
+fn shuffle(v: &mut [usize], rng: &mut ChaCha8Rng) {
+    for i in (1..v.len()).rev() {
+        let j = rng.random_range(0..=i);
+        v.swap(i, j);
+    }
+}
+
+/// `(x − mean) / (std + 1e-8)` with the unbiased std, as CleanRL normalises advantages.
+fn normalise(v: &mut [f32]) {
+    let n = v.len();
+    if n < 2 {
+        return;
+    }
+    let mean = v.iter().sum::<f32>() / n as f32;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / (n - 1) as f32;
+    let std = var.sqrt();
+    for x in v {
+        *x = (*x - mean) / (std + 1e-8);
+    }
+}
