@@ -195,6 +195,20 @@ enum BenchCommand {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Policy speed: forward passes (observations per second, no gradient).
+    ///
+    /// SIAMS on navigation scenario 1, pixels and features, batch 1, 16 and 256.
+    Train {
+        /// Print one JSON object per line instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Seconds per measurement (after a warm-up of a tenth of that).
+        #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
+        seconds: f64,
+        /// The seed of the inputs.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Environment steps per second under a random policy, with auto-reset.
     ///
     /// For nav and arm, pixels and features: 1 environment on 1 thread, 16 on 1 thread and 16
@@ -265,6 +279,21 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 }
             } else {
                 out.write_all(bench::env::table(&measurements).as_bytes())?;
+            }
+            Ok(())
+        }
+        Command::Bench(BenchCommand::Train {
+            json,
+            seconds,
+            seed,
+        }) => {
+            let measurements = bench::train::run_train(&bench::BenchConfig { seconds, seed })?;
+            if json {
+                for m in &measurements {
+                    output::write_json_line(out, m)?;
+                }
+            } else {
+                out.write_all(bench::train::table(&measurements).as_bytes())?;
             }
             Ok(())
         }

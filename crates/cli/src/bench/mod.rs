@@ -5,6 +5,7 @@
 
 pub mod env;
 pub mod ltl;
+pub mod train;
 
 use std::time::{Duration, Instant};
 

@@ -1,0 +1,249 @@
+//! `siams bench train`: how fast the policy runs.
+//!
+//! `forward`: observations per second through one policy forward without gradients, at batch
+//! sizes [`FORWARD_BATCHES`], for pixels and features. Each timed forward builds the batch's
+//! input from host buffers (observation tensors, spec vectors, one-hot next symbols and the
+//! deduplicated formula graphs), runs the network, and reads the action distribution and value
+//! back, as a rollout step does. The observations are real ones from navigation resets, and the
+//! formulas are drawn from navigation scenario 1's curriculum (all levels), seeded.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, anyhow};
+use burn::tensor::Device;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use siams_env::{Env, Obs as EnvObs, ObsMode, TaskEnv, TaskSource, world_by_name};
+use siams_ltl::graph::Vocabulary;
+use siams_ltl::sample::{Curriculum, Scenario};
+use siams_ltl::{Formula, Store};
+use siams_policy::{
+    ActorCritic, DEFAULT_PROP_SLOTS, DistParams, GraphBatch, Method, Obs, ObservationConfig,
+    PolicyConfig, PolicyInput, onehot_next, spec_tensor,
+};
+
+use super::{BenchConfig, measure, rate, thousands};
+
+/// The batch sizes of the `forward` measurements.
+pub const FORWARD_BATCHES: [usize; 3] = [1, 16, 256];
+
+/// One measurement, printed by `--json` as `{"bench": "train", "what", "method", "obs",
+/// "batch", "threads", "per_s"}`.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrainMeasurement {
+    /// Which benchmark: `"train"`.
+    pub bench: &'static str,
+    /// What was timed: `"forward"`.
+    pub what: &'static str,
+    /// The policy's method.
+    pub method: Method,
+    /// The observation mode.
+    pub obs: ObsMode,
+    /// The batch size.
+    pub batch: usize,
+    /// Threads the backend may use.
+    pub threads: usize,
+    /// Observations per timed second, rounded.
+    pub per_s: u64,
+    /// Observations timed.
+    #[serde(skip)]
+    pub samples: u64,
+    /// The time spent on them.
+    #[serde(skip)]
+    pub timed: Duration,
+}
+
+/// Runs every measurement of `siams bench train`.
+pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
+    config.check()?;
+    let mut out = Vec::new();
+    for threads in thread_counts() {
+        // burn's CPU backend runs its kernels on the current rayon pool.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        pool.install(|| -> Result<()> {
+            for obs in [ObsMode::Pixels, ObsMode::Features] {
+                let mut bench = ForwardBench::new(obs, Method::Siams, config.seed)?;
+                for batch in FORWARD_BATCHES {
+                    let (samples, timed) = measure(config.seconds, || bench.forward(batch))?;
+                    out.push(TrainMeasurement {
+                        bench: "train",
+                        what: "forward",
+                        method: Method::Siams,
+                        obs,
+                        batch,
+                        threads,
+                        per_s: rate(samples, timed),
+                        samples,
+                        timed,
+                    });
+                }
+            }
+            Ok(())
+        })?;
+    }
+    Ok(out)
+}
+
+/// 1, and every core when there are more.
+pub fn thread_counts() -> Vec<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores > 1 { vec![1, cores] } else { vec![1] }
+}
+
+/// The fixed inputs of the forward measurements: a policy, observations, specs, formulas.
+struct ForwardBench {
+    device: Device,
+    policy: ActorCritic,
+    config: PolicyConfig,
+    store: Store,
+    vocab: Vocabulary,
+    obs_mode: ObsMode,
+    obs_len: usize,
+    pixels: Vec<u8>,
+    features: Vec<f32>,
+    specs: Vec<[f32; siams_spec::SPEC_DIM]>,
+    next: Vec<Option<usize>>,
+    formulas: Vec<Formula>,
+}
+
+impl ForwardBench {
+    fn new(obs_mode: ObsMode, method: Method, seed: u64) -> Result<Self> {
+        let batch = *FORWARD_BATCHES.iter().max().unwrap_or(&1);
+        let scenario = Scenario::navigation_1();
+        let mut env = TaskEnv::new(world_by_name("nav")?, scenario.clone(), obs_mode)?;
+        env.set_spec_sampling(true);
+        env.set_task_source(TaskSource::Curriculum {
+            level: scenario.max_level,
+        });
+        let mut store = Store::new();
+        let props = scenario.propositions(&mut store)?;
+        let curriculum = Curriculum::new(&mut store, &scenario)?;
+        let vocab = Vocabulary::new(props, DEFAULT_PROP_SLOTS)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (mut pixels, mut features, mut specs, mut next, mut formulas) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for i in 0..batch {
+            match env.reset(seed.wrapping_add(i as u64)) {
+                EnvObs::Pixels(p) => pixels.extend_from_slice(p),
+                EnvObs::Features(f) => features.extend_from_slice(f),
+            }
+            specs.push(env.next_spec_vector());
+            let task = curriculum.sample(scenario.max_level, &mut rng);
+            next.push(task.symbols.first().copied());
+            formulas.push(task.formula);
+        }
+        let obs_len = env.world().feature_len();
+        let config = PolicyConfig {
+            method,
+            observation: match obs_mode {
+                ObsMode::Pixels => ObservationConfig::Pixels,
+                ObsMode::Features => ObservationConfig::Features { len: obs_len },
+            },
+            vocab_size: vocab.len(),
+            ..PolicyConfig::default()
+        };
+        let device = Device::flex();
+        let policy = config.init(&device)?;
+        Ok(ForwardBench {
+            device,
+            policy,
+            config,
+            store,
+            vocab,
+            obs_mode,
+            obs_len,
+            pixels,
+            features,
+            specs,
+            next,
+            formulas,
+        })
+    }
+
+    /// One timed forward of the first `batch` samples: `(batch, elapsed)`.
+    fn forward(&mut self, batch: usize) -> Result<(u64, Duration)> {
+        let start = Instant::now();
+        let obs = match self.obs_mode {
+            ObsMode::Pixels => {
+                let len = siams_env::PIXELS_LEN;
+                Obs::pixels_from_rgb8(&self.pixels[..batch * len], batch, 60, 80, &self.device)?
+            }
+            ObsMode::Features => Obs::features_from_rows(
+                &self.features[..batch * self.obs_len],
+                batch,
+                self.obs_len,
+                &self.device,
+            )?,
+        };
+        let input = PolicyInput {
+            obs,
+            spec: spec_tensor(&self.specs[..batch], &self.device)?,
+            next_symbol: onehot_next(&self.next[..batch], self.config.max_symbols, &self.device)?,
+            tasks: GraphBatch::build(
+                &self.store,
+                &self.vocab,
+                &self.formulas[..batch],
+                &self.device,
+            )?,
+        };
+        let out = self.policy.forward(&input)?;
+        let DistParams::Categorical { logits } = out.dist else {
+            return Err(anyhow!("the navigation policy has a categorical head"));
+        };
+        // Reading the results back makes the timing include the whole computation.
+        let read = logits.into_data().num_elements() + out.value.into_data().num_elements();
+        std::hint::black_box(read);
+        Ok((batch as u64, start.elapsed()))
+    }
+}
+
+/// The measurements as a table a person reads.
+pub fn table(measurements: &[TrainMeasurement]) -> String {
+    let mut out = format!(
+        "{:<8} {:<7} {:<9} {:>6} {:>8} {:>14} {:>10} {:>10}\n",
+        "what", "method", "obs", "batch", "threads", "samples/s", "samples", "timed"
+    );
+    for m in measurements {
+        out.push_str(&format!(
+            "{:<8} {:<7} {:<9} {:>6} {:>8} {:>14} {:>10} {:>8.3} s\n",
+            m.what,
+            format!("{:?}", m.method).to_lowercase(),
+            format!("{:?}", m.obs).to_lowercase(),
+            m.batch,
+            m.threads,
+            thousands(m.per_s),
+            thousands(m.samples),
+            m.timed.as_secs_f64()
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn forward_is_measured_for_both_observations_batches_and_thread_counts() {
+        let config = BenchConfig {
+            seconds: 0.001,
+            seed: 2,
+        };
+        let measurements = run_train(&config).unwrap();
+        assert_eq!(
+            measurements.len(),
+            2 * FORWARD_BATCHES.len() * thread_counts().len()
+        );
+        for m in &measurements {
+            assert!(m.samples >= m.batch as u64 && m.per_s > 0, "{m:?}");
+            let json = serde_json::to_value(m).unwrap();
+            assert_eq!(json["bench"], "train");
+            assert_eq!(json["what"], "forward");
+            assert_eq!(json["method"], "siams");
+        }
+        assert_eq!(table(&measurements).lines().count(), measurements.len() + 1);
+    }
+}
