@@ -421,6 +421,8 @@ export function startWorld(api) {
     state: () => state,
     cameraChecksum: () => world.camera_checksum(),
     toCanvas: (x, y) => transform().toCanvas(x, y),
+    /** The proposition whose sphere is under CSS pixel (x, y) of the 3D view, or null. */
+    pickArm: (x, y) => (arm ? arm.view.pick(world, x, y) ?? null : null),
   };
   state = world.reset(seedNumber()).state;
   render();

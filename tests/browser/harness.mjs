@@ -4,6 +4,8 @@
 // tests expect `cargo xtask serve` on the default address. The browser is Debian's chromium
 // (/usr/bin/chromium) driven by playwright-core: nothing is downloaded.
 
+import { inflateSync } from 'node:zlib';
+
 import { chromium } from 'playwright-core';
 
 /** The page under test: `SIAMS_URL`, or the address `cargo xtask serve` listens on. */
@@ -68,4 +70,54 @@ export async function openPage(browser) {
     });
   }
   return { page, errors };
+}
+
+/**
+ * Decodes a PNG (8-bit RGB or RGBA, not interlaced — what Chromium's screenshots are) into
+ * `{width, height, channels, pixels}`, so tests can look at WebGL/WebGPU canvases, whose pixels
+ * `getImageData` cannot read.
+ *
+ * @param {Buffer} png the file's bytes.
+ */
+export function decodePng(png) {
+  const chunks = [];
+  let width = 0;
+  let height = 0;
+  let channels = 0;
+  for (let at = 8; at < png.length;) {
+    const length = png.readUInt32BE(at);
+    const type = png.toString('ascii', at + 4, at + 8);
+    const data = png.subarray(at + 8, at + 8 + length);
+    if (type === 'IHDR') {
+      width = data.readUInt32BE(0);
+      height = data.readUInt32BE(4);
+      const [depth, colour, , , interlace] = data.subarray(8, 13);
+      if (depth !== 8 || interlace !== 0 || (colour !== 2 && colour !== 6)) {
+        throw new Error(`unsupported PNG: depth ${depth}, colour type ${colour}, interlace ${interlace}`);
+      }
+      channels = colour === 6 ? 4 : 3;
+    } else if (type === 'IDAT') {
+      chunks.push(data);
+    }
+    at += 12 + length;
+  }
+  const raw = inflateSync(Buffer.concat(chunks));
+  const stride = width * channels;
+  const pixels = Buffer.alloc(height * stride);
+  for (let y = 0; y < height; y += 1) {
+    const filter = raw[y * (stride + 1)];
+    const line = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let x = 0; x < stride; x += 1) {
+      const a = x >= channels ? pixels[y * stride + x - channels] : 0;
+      const b = y > 0 ? pixels[(y - 1) * stride + x] : 0;
+      const c = x >= channels && y > 0 ? pixels[(y - 1) * stride + x - channels] : 0;
+      const p = a + b - c;
+      const paeth = Math.abs(p - a) <= Math.abs(p - b) && Math.abs(p - a) <= Math.abs(p - c)
+        ? a
+        : Math.abs(p - b) <= Math.abs(p - c) ? b : c;
+      const predict = [0, a, b, (a + b) >> 1, paeth][filter];
+      pixels[y * stride + x] = (line[x] + predict) & 0xff;
+    }
+  }
+  return { width, height, channels, pixels };
 }

@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
-import { launch, openPage } from './harness.mjs';
+import { decodePng, launch, openPage } from './harness.mjs';
 
 /** The key path crates/web's native tests replay too. */
 const FIXTURE = JSON.parse(
@@ -182,6 +182,53 @@ test('a formula of another world switches the scenario; WASD moves the arm', asy
   assert.equal(await page.getByTestId('world-steps').textContent(), '2 / 500');
   await page.getByTestId('arm-view-backend').filter({ hasText: /^(webgpu|webgl2|unavailable.*)$/ })
     .waitFor({ timeout: 30_000 });
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+/** How many distinct colours a PNG screenshot shows. */
+function distinctColours(png) {
+  const { pixels, channels } = decodePng(png);
+  const seen = new Set();
+  for (let i = 0; i < pixels.length; i += channels) {
+    seen.add((pixels[i] << 16) | (pixels[i + 1] << 8) | pixels[i + 2]);
+  }
+  return seen.size;
+}
+
+test('the arm 3D view draws (WebGL2 here) and dragging a sphere changes its cone spec', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F(read_meter & F check_rust_valve)');
+  const canvas = page.getByTestId('arm-view');
+  await page.getByTestId('arm-view-backend').filter({ hasText: /^webgl2$/ }).waitFor({ timeout: 30_000 });
+  await canvas.scrollIntoViewIfNeeded();
+  await page.waitForTimeout(300);
+  assert.ok(distinctColours(await canvas.screenshot()) > 20, 'the 3D view shows the scene');
+
+  // Find the meter's sphere on screen with the view's own picking, then drag it sideways.
+  const box = await canvas.boundingBox();
+  const hit = await page.evaluate(([w, h]) => {
+    for (let y = 4; y < h; y += 6) {
+      for (let x = 4; x < w; x += 6) {
+        if (window.siamsWorld.pickArm(x, y) === 'read_meter') return [x, y];
+      }
+    }
+    return null;
+  }, [box.width, box.height]);
+  assert.ok(hit, 'the read_meter sphere is on screen');
+  const spec = () => page.evaluate(() => window.siamsWorld.state().areas
+    .find((a) => a.proposition === 'read_meter').spec);
+  const before = await spec();
+  await page.mouse.move(box.x + hit[0], box.y + hit[1]);
+  await page.mouse.down();
+  await page.mouse.move(box.x + hit[0] + 30, box.y + hit[1] + 10, { steps: 5 });
+  await page.mouse.up();
+  const after = await spec();
+  assert.equal(after.kind, 'cone');
+  assert.equal(after.d, before.d, 'a plain drag keeps d');
+  assert.ok(after.theta_deg !== before.theta_deg || after.r_c !== before.r_c, JSON.stringify(after));
+  const field = page.getByTestId('spec-read_meter-theta_deg');
+  assert.ok(Math.abs(Number(await field.inputValue()) - after.theta_deg) < 0.01);
   assert.deepEqual(errors, []);
   await page.close();
 });
