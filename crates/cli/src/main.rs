@@ -6,6 +6,9 @@
 //! siams ltl dfa FORMULA [--dot]                its progression automaton (JSON or Graphviz)
 //! siams ltl sample --sampler NAME [--props …]  draw tasks from an LTL2Action sampler
 //! siams env render --env nav|arm --out F.png   draw an environment (agent camera or top view)
+//! siams train --env nav --out runs/NAME …       PPO with the curriculum, into a run folder
+//! siams eval --checkpoint FILE                 success per task of a checkpoint
+//! siams table --runs DIR                       the paper's Table 1 over run folders
 //! siams bench ltl [--json] [--seconds S]       how fast the LTL engine samples and progresses
 //! siams bench env [--json] [--seconds S]       environment steps per second
 //! ```
@@ -19,6 +22,7 @@ mod env;
 mod ltl;
 mod output;
 mod trace;
+mod train;
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -51,9 +55,94 @@ enum Command {
     /// Look at the environments.
     #[command(subcommand)]
     Env(EnvCommand),
+    /// Train a policy with PPO and the curriculum, into a run folder.
+    Train(TrainArgs),
+    /// Evaluate a checkpoint: success rate, mean return and length per task.
+    Eval(EvalArgs),
+    /// The paper's Table 1 over the run folders in a directory: mean ± std over seeds.
+    Table(TableArgs),
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+/// The arguments of `siams train`.
+#[derive(Debug, Args)]
+struct TrainArgs {
+    /// The world: nav (navigation room) or arm (inspection).
+    #[arg(long, default_value = "nav")]
+    env: String,
+    /// The navigation scenario: 1 (4 symbols) or 2 (each letter twice); the arm has one.
+    #[arg(long, default_value_t = 1)]
+    scenario: u8,
+    /// The task-conditioning method: siams, naive, care or soft-module.
+    #[arg(long, default_value = "siams")]
+    method: siams_policy::Method,
+    /// The curriculum: symbol (the paper's), anti (most symbols first) or none.
+    #[arg(long, default_value = "symbol")]
+    curriculum: siams_train::CurriculumKind,
+    /// The observations: pixels (the 80×60 camera, the paper's) or features.
+    #[arg(long, default_value = "pixels")]
+    obs: siams_env::ObsMode,
+    /// Stop after this many environment steps.
+    #[arg(long, default_value_t = 1_000_000)]
+    steps: u64,
+    /// The run's seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The run folder (config.json, metrics.jsonl, checkpoint.bin).
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue the run in --out from its checkpoint (the checkpoint's config applies; --steps
+    /// raises its step budget).
+    #[arg(long)]
+    resume: bool,
+    /// Write the checkpoint every this many updates (and at the end).
+    #[arg(long, default_value_t = 10)]
+    checkpoint_every: u64,
+    /// Threads stepping the environments.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// A JSON file with more config fields (e.g. {"ppo": {"lr": 0.001}}); the flags above win.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// The arguments of `siams eval`.
+#[derive(Debug, Args)]
+struct EvalArgs {
+    /// The checkpoint (a run folder's checkpoint.bin).
+    #[arg(long)]
+    checkpoint: PathBuf,
+    /// Tasks to evaluate, separated by `;` (default: every curriculum task of the scenario).
+    #[arg(long, value_delimiter = ';', allow_hyphen_values = true)]
+    tasks: Vec<String>,
+    /// Episodes per task (specs sampled per episode).
+    #[arg(long, default_value_t = 50)]
+    episodes: usize,
+    /// The seed of the evaluation episodes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Act greedily instead of sampling.
+    #[arg(long)]
+    greedy: bool,
+    /// Also write the report to this file (`siams table` reads a run folder's eval.json).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// The arguments of `siams table`.
+#[derive(Debug, Args)]
+struct TableArgs {
+    /// The directory holding run folders.
+    #[arg(long)]
+    runs: PathBuf,
+    /// Print JSON (the runs and the cells) instead of a Markdown table.
+    #[arg(long)]
+    json: bool,
 }
 
 /// `siams env …`.
@@ -297,6 +386,38 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             }
             Ok(())
         }
+        Command::Train(args) => run_train(args, out),
+        Command::Eval(args) => train::eval(
+            &args.checkpoint,
+            &siams_train::EvalConfig {
+                tasks: args.tasks,
+                episodes: args.episodes,
+                seed: args.seed,
+                greedy: args.greedy,
+                ..siams_train::EvalConfig::default()
+            },
+            args.out.as_deref(),
+            out,
+        ),
+        Command::Table(args) => {
+            let runs = train::read_runs(&args.runs)?;
+            let table = train::tabulate(&runs);
+            if args.json {
+                let cells: Vec<_> = table
+                    .iter()
+                    .map(|((method, curriculum, obs), cells)| {
+                        serde_json::json!({
+                            "method": method, "curriculum": curriculum, "obs": obs,
+                            "cells": cells,
+                        })
+                    })
+                    .collect();
+                output::write_json_line(out, &serde_json::json!({"runs": runs, "rows": cells}))
+            } else {
+                out.write_all(train::table_markdown(&table).as_bytes())?;
+                Ok(())
+            }
+        }
         Command::Env(EnvCommand::Render(args)) => env::render(
             &env::RenderRequest {
                 env: &args.env,
@@ -310,6 +431,44 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             out,
         ),
     }
+}
+
+/// `siams train`: the flags over the optional config file over the defaults.
+fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
+    let mut config: siams_train::TrainConfig = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| output::bad_input(format!("--config {}: {e}", path.display())))?;
+            serde_json::from_str(&text)
+                .map_err(|e| output::bad_input(format!("--config {}: {e}", path.display())))?
+        }
+        None => siams_train::TrainConfig::default(),
+    };
+    config.env = args.env.clone();
+    config.scenario = match (args.env.as_str(), args.scenario) {
+        ("nav", 1) => "nav1".into(),
+        ("nav", 2) => "nav2".into(),
+        ("arm", 1) => "arm".into(),
+        (env, n) => {
+            return Err(output::bad_input(format!(
+                "--env {env} has no scenario {n} (nav: 1 or 2; arm: 1)"
+            )));
+        }
+    };
+    config.method = args.method;
+    config.curriculum = args.curriculum;
+    config.obs = args.obs;
+    config.total_steps = args.steps;
+    config.seed = args.seed;
+    config.threads = args.threads;
+    let request = train::TrainRequest {
+        config,
+        out: args.out,
+        resume: args.resume,
+        checkpoint_every: args.checkpoint_every,
+        progress: !args.quiet,
+    };
+    train::train(&request, out)
 }
 
 fn main() -> ExitCode {

@@ -446,3 +446,121 @@ fn bench_env_json_lines_cover_every_world_and_mode() {
         }
     }
 }
+
+/// A small training config for tests: 2 environments × 32 steps, one epoch, a test of one
+/// episode per task after every update.
+const TINY_CONFIG: &str = r#"{
+  "ppo": {"envs": 2, "steps": 32, "epochs": 1, "minibatch_size": 32},
+  "test": {"episodes_per_task": 1, "every_updates": 1}
+}"#;
+
+#[test]
+fn train_eval_and_table_run_end_to_end() {
+    let dir = std::env::temp_dir().join(format!("siams-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("tiny.json");
+    std::fs::write(&config, TINY_CONFIG).unwrap();
+    let run = dir.join("runs").join("siams-features");
+    let args = |steps: &str| {
+        vec![
+            "train".to_owned(),
+            "--obs".into(),
+            "features".into(),
+            "--steps".into(),
+            steps.into(),
+            "--seed".into(),
+            "3".into(),
+            "--quiet".into(),
+            "--config".into(),
+            config.display().to_string(),
+            "--out".into(),
+            run.display().to_string(),
+        ]
+    };
+    let first = args("128");
+    let first: Vec<&str> = first.iter().map(String::as_str).collect();
+    let v = json(&first);
+    assert_eq!(v["updates"], 2);
+    assert_eq!(v["env_steps"], 128);
+    let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    let lines: Vec<Value> = metrics
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 2);
+    for key in [
+        "update",
+        "env_steps",
+        "level",
+        "test_success",
+        "sps",
+        "policy_loss",
+        "value_loss",
+        "entropy",
+        "approx_kl",
+        "clip_frac",
+        "explained_variance",
+        "tests",
+    ] {
+        assert!(lines[1].get(key).is_some(), "{key} missing: {}", lines[1]);
+    }
+    assert_eq!(
+        lines[1]["tests"].as_array().unwrap().len(),
+        4,
+        "the level-1 tasks"
+    );
+
+    // The folder holds a run: a second start is refused, --resume continues it.
+    let output = bad_input(&first);
+    assert!(stderr(&output).contains("--resume"), "{}", stderr(&output));
+    let mut resume = first.clone();
+    resume.push("--resume");
+    let v = json(&resume);
+    assert_eq!(v["updates"], 2, "the budget was reached already");
+
+    let checkpoint = run.join("checkpoint.bin");
+    let eval_out = run.join("eval.json");
+    let report = json(&[
+        "eval",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--tasks",
+        "F reach_redbox;F check_letter_left",
+        "--episodes",
+        "2",
+        "--out",
+        eval_out.to_str().unwrap(),
+    ]);
+    assert_eq!(report["tasks"].as_array().unwrap().len(), 2);
+    assert_eq!(report["tasks"][0]["task"], "F reach_redbox");
+    assert!(eval_out.exists());
+
+    let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("| siams | symbol | features |"),
+        "{}",
+        stdout(&output)
+    );
+
+    // A corrupt checkpoint is an error that says so.
+    let corrupt = dir.join("corrupt.bin");
+    std::fs::write(&corrupt, b"not a checkpoint").unwrap();
+    let output = bad_input(&["eval", "--checkpoint", corrupt.to_str().unwrap()]);
+    assert!(
+        stderr(&output).contains("corrupt.bin"),
+        "{}",
+        stderr(&output)
+    );
+    bad_input(&[
+        "train",
+        "--env",
+        "arm",
+        "--scenario",
+        "2",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
