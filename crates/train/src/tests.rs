@@ -1,7 +1,7 @@
 //! Trainer-level tests: steps, tests, evaluation and checkpoints on tiny configurations.
 
 use burn::module::Module;
-use burn::tensor::{Device, Tensor};
+use burn::tensor::Device;
 use siams_env::ObsMode;
 use siams_ltl::Store;
 use siams_policy::{GraphBatch, Method, Obs, PolicyInput, onehot_next, spec_tensor};
@@ -282,5 +282,35 @@ fn an_arm_run_steps_with_continuous_actions() {
     assert!(m.policy_loss.is_finite() && m.entropy.is_finite());
 }
 
-#[allow(dead_code)]
-fn _tensor_type_check(_: Tensor<1>) {}
+#[test]
+fn a_pixel_run_steps_and_tests() {
+    let config = TrainConfig {
+        obs: ObsMode::Pixels,
+        ppo: PpoConfig {
+            envs: 2,
+            steps: 4,
+            minibatch_size: 4,
+            epochs: 1,
+            ..PpoConfig::default()
+        },
+        test: TestConfig {
+            episodes_per_task: 1,
+            every_updates: 1,
+            parallel: 4,
+            ..TestConfig::default()
+        },
+        total_steps: 8,
+        ..tiny(Method::Siams)
+    };
+    let mut t = Trainer::new(config).unwrap();
+    let m = t.step_blocking().unwrap();
+    assert_eq!(m.env_steps, 8);
+    assert_eq!(m.tests.unwrap().len(), 4);
+    assert!(m.value_loss.is_finite());
+}
+
+#[test]
+fn a_trainer_can_move_to_another_thread() {
+    fn send<T: Send>() {}
+    send::<Trainer>();
+}
