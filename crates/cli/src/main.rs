@@ -84,9 +84,10 @@ struct TrainArgs {
     /// The observations: pixels (the 80×60 camera, the paper's) or features.
     #[arg(long, default_value = "pixels")]
     obs: siams_env::ObsMode,
-    /// Stop after this many environment steps.
-    #[arg(long, default_value_t = 1_000_000)]
-    steps: u64,
+    /// Stop after this many environment steps (default 1,000,000; with --resume, the new
+    /// budget of the resumed run).
+    #[arg(long)]
+    steps: Option<u64>,
     /// The run's seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -94,7 +95,7 @@ struct TrainArgs {
     #[arg(long)]
     out: PathBuf,
     /// Continue the run in --out from its checkpoint (the checkpoint's config applies; --steps
-    /// raises its step budget).
+    /// sets a new step budget).
     #[arg(long)]
     resume: bool,
     /// Write the checkpoint every this many updates (and at the end).
@@ -284,9 +285,11 @@ enum BenchCommand {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
-    /// Policy speed: forward passes (observations per second, no gradient).
+    /// Policy speed: PPO updates and forward passes, on 1 and all cores.
     ///
-    /// SIAMS on navigation scenario 1, pixels and features, batch 1, 16 and 256.
+    /// SIAMS on navigation scenario 1, pixels and features: "ppo_update" (samples per second of
+    /// a full update of 2048 samples, 4 epochs, minibatch 256) and "forward" (observations per
+    /// second without gradient, at batch 1, 16 and 256).
     Train {
         /// Print one JSON object per line instead of a table.
         #[arg(long)]
@@ -433,6 +436,9 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
     }
 }
 
+/// The step budget of `siams train` without `--steps`.
+const DEFAULT_TRAIN_STEPS: u64 = 1_000_000;
+
 /// `siams train`: the flags over the optional config file over the defaults.
 fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
     let mut config: siams_train::TrainConfig = match &args.config {
@@ -458,13 +464,14 @@ fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
     config.method = args.method;
     config.curriculum = args.curriculum;
     config.obs = args.obs;
-    config.total_steps = args.steps;
+    config.total_steps = args.steps.unwrap_or(DEFAULT_TRAIN_STEPS);
     config.seed = args.seed;
     config.threads = args.threads;
     let request = train::TrainRequest {
         config,
         out: args.out,
         resume: args.resume,
+        resume_steps: args.steps,
         checkpoint_every: args.checkpoint_every,
         progress: !args.quiet,
     };

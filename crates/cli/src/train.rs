@@ -37,6 +37,8 @@ pub struct TrainRequest {
     pub out: PathBuf,
     /// Continue the run in `out` from its checkpoint.
     pub resume: bool,
+    /// On resume, the run's new step budget (else the checkpoint's).
+    pub resume_steps: Option<u64>,
     /// Write a checkpoint every this many updates (and at the end).
     pub checkpoint_every: u64,
     /// Show a progress bar on stderr.
@@ -54,7 +56,12 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
                 request.out.display()
             )));
         }
-        Trainer::load(&checkpoint).map_err(|e| bad_input(format!("--resume: {e}")))?
+        let mut trainer =
+            Trainer::load(&checkpoint).map_err(|e| bad_input(format!("--resume: {e}")))?;
+        if let Some(steps) = request.resume_steps {
+            trainer.set_total_steps(steps);
+        }
+        trainer
     } else {
         if checkpoint.exists() {
             return Err(bad_input(format!(

@@ -518,6 +518,16 @@ fn train_eval_and_table_run_end_to_end() {
     resume.push("--resume");
     let v = json(&resume);
     assert_eq!(v["updates"], 2, "the budget was reached already");
+    let more = args("192");
+    let mut more: Vec<&str> = more.iter().map(String::as_str).collect();
+    more.push("--resume");
+    let v = json(&more);
+    assert_eq!(
+        (v["updates"].as_u64(), v["env_steps"].as_u64()),
+        (Some(3), Some(192))
+    );
+    let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    assert_eq!(metrics.lines().count(), 3, "resumed runs append");
 
     let checkpoint = run.join("checkpoint.bin");
     let eval_out = run.join("eval.json");

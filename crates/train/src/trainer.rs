@@ -81,6 +81,10 @@ pub struct UpdateMetrics {
     pub episode_success: Option<f32>,
     /// How many episodes ended during the rollout.
     pub episodes: usize,
+    /// Wall-clock seconds the rollout took (acting and stepping the environments).
+    pub rollout_seconds: f64,
+    /// Wall-clock seconds the PPO update took (all epochs and minibatches).
+    pub update_seconds: f64,
     /// On updates that ran a test: every tested task's success.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tests: Option<Vec<TaskResult>>,
@@ -283,6 +287,12 @@ impl Trainer {
             .map_or(&[], Vec::as_slice)
     }
 
+    /// Changes the run's step budget (a resumed run continues to the new budget). The
+    /// learning-rate schedule, when annealed, follows the new budget from here on.
+    pub fn set_total_steps(&mut self, total_steps: u64) {
+        self.config.total_steps = total_steps;
+    }
+
     /// Whether the configured number of environment steps has been reached.
     pub fn done(&self) -> bool {
         self.env_steps >= self.config.total_steps
@@ -298,7 +308,9 @@ impl Trainer {
         let started = Instant::now();
         let lr = self.learning_rate();
         let (episodes, returns, successes) = self.collect().await?;
+        let rollout_seconds = started.elapsed().as_secs_f64();
         let stats = self.update(lr).await?;
+        let update_seconds = started.elapsed().as_secs_f64() - rollout_seconds;
         let batch = self.rollout.len() as u64;
         self.updates += 1;
         self.env_steps += batch;
@@ -329,6 +341,8 @@ impl Trainer {
             episode_return: (episodes > 0).then(|| returns / episodes as f32),
             episode_success: (episodes > 0).then(|| successes as f32 / episodes as f32),
             episodes,
+            rollout_seconds,
+            update_seconds,
             tests,
         })
     }

@@ -1,4 +1,9 @@
-//! `siams bench train`: how fast the policy runs.
+//! `siams bench train`: how fast the policy runs and trains.
+//!
+//! `ppo_update`: samples per second of one full PPO update — the default batch of 2048 samples
+//! (16 environments × 128 steps), 4 epochs of minibatches of 256 — divided into 2048: SIAMS on
+//! navigation scenario 1 with the symbol curriculum, for pixels and features. Only the update
+//! is timed (its rollout and the curriculum tests are not; tests are off).
 //!
 //! `forward`: observations per second through one policy forward without gradients, at batch
 //! sizes [`FORWARD_BATCHES`], for pixels and features. Each timed forward builds the batch's
@@ -23,29 +28,37 @@ use siams_policy::{
     PolicyConfig, PolicyInput, onehot_next, spec_tensor,
 };
 
+use siams_train::{TestConfig, TrainConfig, Trainer};
+
 use super::{BenchConfig, measure, rate, thousands};
 
 /// The batch sizes of the `forward` measurements.
 pub const FORWARD_BATCHES: [usize; 3] = [1, 16, 256];
 
-/// One measurement, printed by `--json` as `{"bench": "train", "what", "method", "obs",
-/// "batch", "threads", "per_s"}`.
+/// One measurement, printed by `--json` as `{"bench": "train", "what": "forward", "method",
+/// "obs", "batch", "threads", "per_s"}` or `{"bench": "train", "what": "ppo_update", "method",
+/// "obs", "threads", "samples_per_s"}`.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrainMeasurement {
     /// Which benchmark: `"train"`.
     pub bench: &'static str,
-    /// What was timed: `"forward"`.
+    /// What was timed: `"forward"` or `"ppo_update"`.
     pub what: &'static str,
     /// The policy's method.
     pub method: Method,
     /// The observation mode.
     pub obs: ObsMode,
-    /// The batch size.
-    pub batch: usize,
+    /// The forward's batch size (not printed for `ppo_update`, whose batch is 2048).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub batch: Option<usize>,
     /// Threads the backend may use.
     pub threads: usize,
-    /// Observations per timed second, rounded.
-    pub per_s: u64,
+    /// Forward: observations per timed second, rounded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub per_s: Option<u64>,
+    /// PPO update: samples per timed second, rounded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub samples_per_s: Option<u64>,
     /// Observations timed.
     #[serde(skip)]
     pub samples: u64,
@@ -56,6 +69,12 @@ pub struct TrainMeasurement {
 
 /// Runs every measurement of `siams bench train`.
 pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
+    run_with(config, &[ObsMode::Pixels, ObsMode::Features])
+}
+
+/// The measurements, with PPO updates timed for `update_modes` only (a pixel update takes
+/// tens of seconds: the unit test skips it).
+fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainMeasurement>> {
     config.check()?;
     let mut out = Vec::new();
     for threads in thread_counts() {
@@ -64,6 +83,26 @@ pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
             .num_threads(threads)
             .build()?;
         pool.install(|| -> Result<()> {
+            for &obs in update_modes {
+                let mut trainer = update_trainer(obs, config.seed)?;
+                let (samples, timed) = measure(config.seconds, || {
+                    let m = trainer.step_blocking()?;
+                    let samples = trainer.config().ppo.batch_size() as u64;
+                    Ok((samples, Duration::from_secs_f64(m.update_seconds)))
+                })?;
+                out.push(TrainMeasurement {
+                    bench: "train",
+                    what: "ppo_update",
+                    method: Method::Siams,
+                    obs,
+                    batch: None,
+                    threads,
+                    per_s: None,
+                    samples_per_s: Some(rate(samples, timed)),
+                    samples,
+                    timed,
+                });
+            }
             for obs in [ObsMode::Pixels, ObsMode::Features] {
                 let mut bench = ForwardBench::new(obs, Method::Siams, config.seed)?;
                 for batch in FORWARD_BATCHES {
@@ -73,9 +112,10 @@ pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
                         what: "forward",
                         method: Method::Siams,
                         obs,
-                        batch,
+                        batch: Some(batch),
                         threads,
-                        per_s: rate(samples, timed),
+                        per_s: Some(rate(samples, timed)),
+                        samples_per_s: None,
                         samples,
                         timed,
                     });
@@ -85,6 +125,21 @@ pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
         })?;
     }
     Ok(out)
+}
+
+/// A trainer with the default PPO batch and no curriculum tests, for `ppo_update`.
+fn update_trainer(obs: ObsMode, seed: u64) -> Result<Trainer> {
+    let config = TrainConfig {
+        obs,
+        seed,
+        total_steps: u64::MAX,
+        test: TestConfig {
+            every_updates: 0,
+            ..TestConfig::default()
+        },
+        ..TrainConfig::default()
+    };
+    Ok(Trainer::new(config)?)
 }
 
 /// 1, and every core when there are more.
@@ -212,9 +267,9 @@ pub fn table(measurements: &[TrainMeasurement]) -> String {
             m.what,
             format!("{:?}", m.method).to_lowercase(),
             format!("{:?}", m.obs).to_lowercase(),
-            m.batch,
+            m.batch.map_or_else(|| "2048".to_owned(), |b| b.to_string()),
             m.threads,
-            thousands(m.per_s),
+            thousands(m.per_s.or(m.samples_per_s).unwrap_or(0)),
             thousands(m.samples),
             m.timed.as_secs_f64()
         ));
@@ -227,22 +282,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn forward_is_measured_for_both_observations_batches_and_thread_counts() {
+    fn updates_and_forwards_are_measured_for_both_observations_and_thread_counts() {
         let config = BenchConfig {
             seconds: 0.001,
             seed: 2,
         };
-        let measurements = run_train(&config).unwrap();
-        assert_eq!(
-            measurements.len(),
-            2 * FORWARD_BATCHES.len() * thread_counts().len()
-        );
+        let measurements = run_with(&config, &[ObsMode::Features]).unwrap();
+        let per_thread_count = 1 + 2 * FORWARD_BATCHES.len();
+        assert_eq!(measurements.len(), per_thread_count * thread_counts().len());
         for m in &measurements {
-            assert!(m.samples >= m.batch as u64 && m.per_s > 0, "{m:?}");
             let json = serde_json::to_value(m).unwrap();
             assert_eq!(json["bench"], "train");
-            assert_eq!(json["what"], "forward");
             assert_eq!(json["method"], "siams");
+            let keys: Vec<&str> = json.as_object().unwrap().keys().map(|k| &**k).collect();
+            if m.what == "forward" {
+                assert!(
+                    m.samples >= m.batch.unwrap() as u64 && m.per_s > Some(0),
+                    "{m:?}"
+                );
+                assert_eq!(
+                    keys,
+                    [
+                        "batch", "bench", "method", "obs", "per_s", "threads", "what"
+                    ]
+                );
+            } else {
+                assert_eq!(m.what, "ppo_update");
+                assert!(m.samples >= 2048 && m.samples_per_s > Some(0), "{m:?}");
+                assert_eq!(
+                    keys,
+                    ["bench", "method", "obs", "samples_per_s", "threads", "what"]
+                );
+            }
         }
         assert_eq!(table(&measurements).lines().count(), measurements.len() + 1);
     }
