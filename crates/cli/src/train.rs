@@ -61,6 +61,7 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         if let Some(steps) = request.resume_steps {
             trainer.set_total_steps(steps);
         }
+        drop_metrics_after(&request.out.join(METRICS_FILE), trainer.updates())?;
         trainer
     } else {
         if checkpoint.exists() {
@@ -121,6 +122,28 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             "seconds": started.elapsed().as_secs_f64(),
         }),
     )
+}
+
+/// Keeps only the metrics lines of updates the checkpoint holds: a run stopped between two
+/// checkpoints logged updates that the resumed run does again.
+fn drop_metrics_after(path: &Path, updates: u64) -> Result<()> {
+    let Ok(text) = fs::read_to_string(path) else {
+        return Ok(());
+    };
+    let kept: String = text
+        .lines()
+        .filter(|line| {
+            serde_json::from_str::<Value>(line)
+                .ok()
+                .and_then(|v| v["update"].as_u64())
+                .is_some_and(|u| u <= updates)
+        })
+        .flat_map(|line| [line, "\n"])
+        .collect();
+    if kept.len() != text.len() {
+        fs::write(path, kept).with_context(|| format!("rewriting {}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// Writes the checkpoint next to its final name first, so an interrupted write never leaves a
@@ -351,6 +374,18 @@ mod tests {
             success,
             source: "test",
         }
+    }
+
+    #[test]
+    fn resuming_drops_the_metrics_of_updates_after_the_checkpoint() {
+        let path = std::env::temp_dir().join(format!("siams-metrics-{}.jsonl", std::process::id()));
+        let lines: String = (1..=7).map(|u| format!("{{\"update\":{u}}}\n")).collect();
+        fs::write(&path, format!("{lines}{{\"upd")).unwrap();
+        drop_metrics_after(&path, 5).unwrap();
+        let kept = fs::read_to_string(&path).unwrap();
+        assert_eq!(kept.lines().count(), 5);
+        assert!(kept.ends_with("{\"update\":5}\n"), "{kept}");
+        fs::remove_file(&path).unwrap();
     }
 
     #[test]
