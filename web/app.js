@@ -2,6 +2,7 @@
 // `Playground`), which Trunk publishes as `window.wasmBindings`. Each valid formula is also
 // announced as a `siams-formula` event, which the world view (world.js) takes as its task.
 
+import { guard } from './guard.js';
 import { renderTree } from './tree.js';
 import { startWorld } from './world.js';
 
@@ -41,16 +42,6 @@ function bindings() {
     }
     addEventListener('TrunkApplicationStarted', () => resolve(window.wasmBindings), { once: true });
   });
-}
-
-/** Runs `f`, reporting a throw (a Rust panic, say) in the banner; returns `fallback` then. */
-function guard(f, fallback = null) {
-  try {
-    return f();
-  } catch (err) {
-    window.siamsReportError(err);
-    return fallback;
-  }
 }
 
 function text(id, value) {

@@ -2,6 +2,8 @@
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input.
 
+import { guard } from './guard.js';
+
 const $ = (id) => document.getElementById(id);
 
 /** The spec fields of each spec kind, in the order the table shows them. */
@@ -22,16 +24,6 @@ const STATUS_TEXT = {
   true: 'accomplished',
   false: 'violated',
 };
-
-/** Runs `f`, reporting a throw in the page's banner. */
-function guard(f, fallback = null) {
-  try {
-    return f();
-  } catch (err) {
-    window.siamsReportError(err);
-    return fallback;
-  }
-}
 
 /**
  * Starts the world view. `api` is the wasm exports; the playground announces each valid

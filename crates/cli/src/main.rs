@@ -350,14 +350,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             seed,
         }) => {
             let measurements = bench::ltl::run_ltl(&bench::BenchConfig { seconds, seed })?;
-            if json {
-                for m in &measurements {
-                    output::write_json_line(out, m)?;
-                }
-            } else {
-                out.write_all(bench::ltl::table(&measurements).as_bytes())?;
-            }
-            Ok(())
+            print_measurements(out, json, &measurements, bench::ltl::table)
         }
         Command::Bench(BenchCommand::Env {
             json,
@@ -365,14 +358,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             seed,
         }) => {
             let measurements = bench::env::run_env(&bench::BenchConfig { seconds, seed })?;
-            if json {
-                for m in &measurements {
-                    output::write_json_line(out, m)?;
-                }
-            } else {
-                out.write_all(bench::env::table(&measurements).as_bytes())?;
-            }
-            Ok(())
+            print_measurements(out, json, &measurements, bench::env::table)
         }
         Command::Bench(BenchCommand::Train {
             json,
@@ -380,14 +366,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             seed,
         }) => {
             let measurements = bench::train::run_train(&bench::BenchConfig { seconds, seed })?;
-            if json {
-                for m in &measurements {
-                    output::write_json_line(out, m)?;
-                }
-            } else {
-                out.write_all(bench::train::table(&measurements).as_bytes())?;
-            }
-            Ok(())
+            print_measurements(out, json, &measurements, bench::train::table)
         }
         Command::Train(args) => run_train(args, out),
         Command::Eval(args) => train::eval(
@@ -434,6 +413,23 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             out,
         ),
     }
+}
+
+/// Prints benchmark measurements as JSON lines, or as the benchmark's table.
+fn print_measurements<M: serde::Serialize>(
+    out: &mut dyn Write,
+    json: bool,
+    measurements: &[M],
+    table: fn(&[M]) -> String,
+) -> Result<()> {
+    if json {
+        for m in measurements {
+            output::write_json_line(out, m)?;
+        }
+    } else {
+        out.write_all(table(measurements).as_bytes())?;
+    }
+    Ok(())
 }
 
 /// The step budget of `siams train` without `--steps`.

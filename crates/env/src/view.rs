@@ -31,8 +31,9 @@ impl std::str::FromStr for View {
 
 /// How many segments approximate a detectable area's disc in the top view.
 const DISC_SEGMENTS: usize = 32;
-/// The colours detectable areas are drawn in, by proposition index (cycled).
-const AREA_COLOURS: [Rgb; 6] = [
+/// The colours detectable areas are drawn in, by proposition index (cycled): the palette of
+/// every view (the top view here, the page's map and 3D view).
+pub const AREA_COLOURS: [Rgb; 6] = [
     [120, 200, 120],
     [230, 150, 80],
     [150, 150, 235],

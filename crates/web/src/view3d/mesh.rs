@@ -56,16 +56,9 @@ pub const WORKSPACE: [f32; 4] = [0.25, 0.25, 0.3, 0.35];
 pub const SPHERE_ALPHA: f32 = 0.3;
 /// The next symbol's sphere's opacity.
 pub const HIGHLIGHT_ALPHA: f32 = 0.6;
-/// The colours of the propositions' cones and spheres, by binding index (cycled); the same
-/// palette as the top view's detectable areas (`siams_env::view`).
-pub const PALETTE: [Rgb; 6] = [
-    [120, 200, 120],
-    [230, 150, 80],
-    [150, 150, 235],
-    [220, 120, 200],
-    [110, 200, 210],
-    [210, 200, 100],
-];
+/// The colours of the propositions' cones and spheres, by binding index (cycled): the top
+/// view's palette.
+pub const PALETTE: [Rgb; 6] = siams_env::view::AREA_COLOURS;
 
 /// Vertex lists for the three pipelines.
 #[derive(Clone, Debug, Default, PartialEq)]
