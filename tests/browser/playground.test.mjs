@@ -14,6 +14,11 @@ const SHOW_MS = 5_000;
 /** Chromium's warning when `navigator.gpu.requestAdapter()` finds no adapter. */
 const BROWSER_NO_ADAPTER_WARNING = 'No available adapters.';
 
+/** Whether a console warning is the browser's own (WebGPU probing, GL driver notes). */
+function isBrowserOwnWarning(text) {
+  return text === BROWSER_NO_ADAPTER_WARNING || /^\[\.WebGL-[0-9a-fx]+\]GL Driver Message/.test(text);
+}
+
 let browser;
 
 before(async () => {
@@ -40,12 +45,13 @@ test('the page loads with no console errors and shows the first preset', async (
   assert.equal(await page.getByTestId('panic-banner').isHidden(), true);
   assert.deepEqual(errors, []);
 
-  // Warnings too, from the start of a load (the harness collects errors only). One is
-  // Chromium's own: probing WebGPU where it has no adapter (the 3D view then falls back to
-  // WebGL2) logs "No available adapters." — expected on that path, so it is let through.
+  // Warnings too, from the start of a load (the harness collects errors only). Chromium's own
+  // are let through: probing WebGPU where it has no adapter (the 3D view then falls back to
+  // WebGL2) logs "No available adapters.", and SwiftShader's GL driver reports performance
+  // notes ("GL Driver Message … GPU stall due to ReadPixels") when the WebGL view draws.
   const warnings = [];
   page.on('console', (msg) => {
-    if (msg.type() === 'warning' && msg.text() !== BROWSER_NO_ADAPTER_WARNING) warnings.push(msg.text());
+    if (msg.type() === 'warning' && !isBrowserOwnWarning(msg.text())) warnings.push(msg.text());
   });
   await page.reload();
   await page.waitForFunction(() => window.siamsReady === true, null, { timeout: 60_000 });
