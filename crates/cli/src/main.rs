@@ -274,48 +274,41 @@ enum BenchCommand {
     /// sampled formula), "episode" (progressions along random episodes of up to 75 steps over
     /// the letters a..l, stopping when decided), "episode_memo" (the same through the
     /// progression cache). Single-threaded and seeded.
-    Ltl {
-        /// Print one JSON object per line instead of a table.
-        #[arg(long)]
-        json: bool,
-        /// Seconds per measurement (after a warm-up of a tenth of that).
-        #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
-        seconds: f64,
-        /// The seed of every measurement's random number generator.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-    },
+    Ltl(BenchArgs),
     /// Policy speed: PPO updates and forward passes, on 1 and all cores.
     ///
     /// SIAMS on navigation scenario 1, pixels and features: "ppo_update" (samples per second of
     /// a full update of 2048 samples, 4 epochs, minibatch 256) and "forward" (observations per
     /// second without gradient, at batch 1, 16 and 256).
-    Train {
-        /// Print one JSON object per line instead of a table.
-        #[arg(long)]
-        json: bool,
-        /// Seconds per measurement (after a warm-up of a tenth of that).
-        #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
-        seconds: f64,
-        /// The seed of the inputs.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-    },
+    Train(BenchArgs),
     /// Environment steps per second under a random policy, with auto-reset.
     ///
     /// For nav and arm, pixels and features: 1 environment on 1 thread, 16 on 1 thread and 16
     /// on every core; rendering, E_c, progression and the reward are all counted.
-    Env {
-        /// Print one JSON object per line instead of a table.
-        #[arg(long)]
-        json: bool,
-        /// Seconds per measurement (after a warm-up of a tenth of that).
-        #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
-        seconds: f64,
-        /// The seed of the environments and of the random policy.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-    },
+    Env(BenchArgs),
+}
+
+/// The arguments every benchmark takes.
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// Print one JSON object per line instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Seconds per measurement (after a warm-up of a tenth of that).
+    #[arg(long, default_value_t = bench::DEFAULT_SECONDS)]
+    seconds: f64,
+    /// The seed of every measurement's random number generator.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+impl BenchArgs {
+    fn config(&self) -> bench::BenchConfig {
+        bench::BenchConfig {
+            seconds: self.seconds,
+            seed: self.seed,
+        }
+    }
 }
 
 fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
@@ -344,30 +337,24 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             args.prefix,
             out,
         ),
-        Command::Bench(BenchCommand::Ltl {
-            json,
-            seconds,
-            seed,
-        }) => {
-            let measurements = bench::ltl::run_ltl(&bench::BenchConfig { seconds, seed })?;
-            print_measurements(out, json, &measurements, bench::ltl::table)
-        }
-        Command::Bench(BenchCommand::Env {
-            json,
-            seconds,
-            seed,
-        }) => {
-            let measurements = bench::env::run_env(&bench::BenchConfig { seconds, seed })?;
-            print_measurements(out, json, &measurements, bench::env::table)
-        }
-        Command::Bench(BenchCommand::Train {
-            json,
-            seconds,
-            seed,
-        }) => {
-            let measurements = bench::train::run_train(&bench::BenchConfig { seconds, seed })?;
-            print_measurements(out, json, &measurements, bench::train::table)
-        }
+        Command::Bench(BenchCommand::Ltl(a)) => print_measurements(
+            out,
+            a.json,
+            &bench::ltl::run_ltl(&a.config())?,
+            bench::ltl::table,
+        ),
+        Command::Bench(BenchCommand::Env(a)) => print_measurements(
+            out,
+            a.json,
+            &bench::env::run_env(&a.config())?,
+            bench::env::table,
+        ),
+        Command::Bench(BenchCommand::Train(a)) => print_measurements(
+            out,
+            a.json,
+            &bench::train::run_train(&a.config())?,
+            bench::train::table,
+        ),
         Command::Train(args) => run_train(args, out),
         Command::Eval(args) => train::eval(
             &args.checkpoint,
