@@ -8,7 +8,7 @@
 
 use crate::seed::episode_seed;
 use crate::task::{Env, Obs, ObsMode, PIXELS_LEN, TaskEnv};
-use crate::{Action, EnvError};
+use crate::{Action, EnvError, Space};
 
 /// How a finished episode went.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +46,7 @@ pub struct VecEnv {
     terminated: Vec<bool>,
     truncated: Vec<bool>,
     finished: Vec<EpisodeSummary>,
+    action_space: Space,
     threads: usize,
     /// The worker pool when `threads > 1` (kept between steps: spawning threads every step
     /// would cost more than a features step itself).
@@ -105,6 +106,7 @@ impl VecEnv {
             terminated: vec![false; n],
             truncated: vec![false; n],
             finished: Vec::new(),
+            action_space,
             threads: 1,
             #[cfg(not(target_arch = "wasm32"))]
             pool: None,
@@ -168,9 +170,8 @@ impl VecEnv {
                 got: actions.len(),
             });
         }
-        let space = self.slots[0].env.action_space();
         for action in actions {
-            space.check(action)?;
+            self.action_space.check(action)?;
         }
         self.step_all(actions);
         for i in 0..self.slots.len() {
