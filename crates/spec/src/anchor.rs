@@ -135,16 +135,17 @@ impl SpatialAnchor {
     }
 }
 
-fn unit2(v: Vec2, field: &'static str) -> Result<Vec2, SpecError> {
-    if !v.is_finite() {
+/// The length of a vector that is finite and long enough to normalise, else the error for
+/// `field`.
+fn normalisable_length(finite: bool, l2: f32, field: &'static str) -> Result<f32, SpecError> {
+    if !finite {
         return Err(SpecError::DegenerateAnchor {
             field,
             reason: "not a finite vector",
         });
     }
-    let l2 = v.length_squared();
     if l2 > MIN_DIRECTION_LENGTH_SQUARED && l2.is_finite() {
-        Ok(v / libm::sqrtf(l2))
+        Ok(libm::sqrtf(l2))
     } else {
         Err(SpecError::DegenerateAnchor {
             field,
@@ -153,22 +154,12 @@ fn unit2(v: Vec2, field: &'static str) -> Result<Vec2, SpecError> {
     }
 }
 
+fn unit2(v: Vec2, field: &'static str) -> Result<Vec2, SpecError> {
+    Ok(v / normalisable_length(v.is_finite(), v.length_squared(), field)?)
+}
+
 fn unit3(v: Vec3, field: &'static str) -> Result<Vec3, SpecError> {
-    if !v.is_finite() {
-        return Err(SpecError::DegenerateAnchor {
-            field,
-            reason: "not a finite vector",
-        });
-    }
-    let l2 = v.length_squared();
-    if l2 > MIN_DIRECTION_LENGTH_SQUARED && l2.is_finite() {
-        Ok(v / libm::sqrtf(l2))
-    } else {
-        Err(SpecError::DegenerateAnchor {
-            field,
-            reason: "zero length (or too long to normalise)",
-        })
-    }
+    Ok(v / normalisable_length(v.is_finite(), v.length_squared(), field)?)
 }
 
 /// The agent's state as far as the evaluation functions ψ need it.
