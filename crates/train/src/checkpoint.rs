@@ -10,26 +10,31 @@
 //!               CONF  the TrainConfig as JSON
 //!               STAT  counters, curriculum state and the RNG position as JSON
 //!               MODL  the model's weights: burn's ModuleRecord (burnpack bytes)
-//!               OPTM  Adam's state: burn's OptimizerRecord (burnpack bytes)
+//!               OPTM  Adam's state (crate::adam: step count, moments by ParamId)
 //! ```
 //!
 //! burn 0.22.1 replaced the generic recorders (`BinBytesRecorder`, …) with one non-generic
 //! record per kind in the burnpack format: `Module::into_record()` /
-//! `ModuleRecord::{into_bytes, from_bytes}` / `Module::try_load_record`, and
-//! `ModuleOptimizer::{into_bytes, from_bytes}`. Module records keep each parameter's
-//! `ParamId`, which is what Adam's state is keyed by, so a loaded optimizer finds its moments.
+//! `ModuleRecord::{into_bytes, from_bytes}` / `Module::try_load_record`. Module records keep
+//! each parameter's `ParamId`, which is what Adam's state is keyed by, so a loaded optimizer
+//! finds its moments. Version 1 stored burn's `OptimizerRecord` instead, which only a
+//! synchronous read can produce.
 //!
 //! Resuming restores the weights, Adam, the counters, the curriculum and the trainer's RNG
 //! exactly. Environment episodes in flight are not saved: the resumed run starts fresh
 //! episodes whose seeds follow `(seed, updates)`, so a resumed run is deterministic but not
 //! identical to one that never stopped.
 //!
-//! Reading the weights (`into_record`) is a synchronous read of tensor data: a memory copy on
-//! flex, also in the browser.
+//! Every read of tensor data is async, so a run on WebGPU in the browser can save too: the
+//! weights are read in one transaction into a copy of the policy on `Device::flex()`, whose
+//! `into_record` is then a memory copy.
 
-use burn::module::Module;
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::store::ModuleRecord;
-use burn::tensor::Bytes;
+use burn::tensor::{Bytes, Device, Tensor, TensorData, Transaction};
+
+use crate::adam::Adam;
+use crate::rollout::floats_of;
 
 use crate::trainer::{RngState, TrainerState};
 use crate::{TrainConfig, TrainError, Trainer};
@@ -37,7 +42,7 @@ use crate::{TrainConfig, TrainError, Trainer};
 /// The magic bytes every checkpoint starts with.
 pub const CHECKPOINT_MAGIC: &[u8; 8] = b"SIAMSCKP";
 /// The container format this build writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 28;
 const SECTIONS: [&[u8; 4]; 4] = [b"CONF", b"STAT", b"MODL", b"OPTM"];
 
@@ -157,8 +162,9 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Parts, TrainError> {
 }
 
 impl Trainer {
-    /// The whole training state as bytes (see the module docs for the layout).
-    pub fn checkpoint(&self) -> Result<Vec<u8>, TrainError> {
+    /// The whole training state as bytes (see the module docs for the layout); every tensor
+    /// read is async.
+    pub async fn checkpoint(&self) -> Result<Vec<u8>, TrainError> {
         let config = serde_json::to_vec(&self.config)
             .map_err(|e| TrainError::Corrupted(format!("config does not serialise: {e}")))?;
         let state = TrainerState {
@@ -169,32 +175,36 @@ impl Trainer {
         };
         let state = serde_json::to_vec(&state)
             .map_err(|e| TrainError::Corrupted(format!("state does not serialise: {e}")))?;
-        let model = self
-            .model
-            .clone()
-            .into_record()
-            .into_bytes()
-            .map_err(|e| TrainError::Corrupted(format!("weights do not serialise: {e}")))?;
-        let optim = self
-            .optim
-            .into_bytes()
-            .map_err(|e| TrainError::Corrupted(format!("optimizer does not serialise: {e}")))?;
+        let model = weights_bytes(&self.model.valid()).await?;
+        let optim = self.optim.state().await?;
         Ok(encode(&Parts {
-            sections: [config, state, model.to_vec(), optim.to_vec()],
+            sections: [config, state, model, optim],
         }))
+    }
+
+    /// [`Trainer::checkpoint`], blocking on the future (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn checkpoint_blocking(&self) -> Result<Vec<u8>, TrainError> {
+        crate::block_on(self.checkpoint())
     }
 
     /// Rebuilds a trainer from [`Trainer::checkpoint`]'s bytes; training continues from its
     /// counters, curriculum, weights and optimizer state. Any defect is an error saying what
     /// is wrong (never a panic).
     pub fn from_checkpoint(bytes: &[u8]) -> Result<Trainer, TrainError> {
+        Trainer::from_checkpoint_on(bytes, Device::flex())
+    }
+
+    /// [`Trainer::from_checkpoint`] training on `device` (without autodiff; see
+    /// [`Trainer::new_on`]).
+    pub fn from_checkpoint_on(bytes: &[u8], device: Device) -> Result<Trainer, TrainError> {
         let Parts { sections } = decode(bytes)?;
         let [config, state, model, optim] = sections;
         let config: TrainConfig = serde_json::from_slice(&config)
             .map_err(|e| TrainError::Corrupted(format!("the configuration does not read: {e}")))?;
         let state: TrainerState = serde_json::from_slice(&state)
             .map_err(|e| TrainError::Corrupted(format!("the training state does not read: {e}")))?;
-        let mut trainer = Trainer::build(config, 0)?;
+        let mut trainer = Trainer::build(config, 0, device)?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(model))
             .map_err(|e| TrainError::Corrupted(format!("the weights do not read: {e}")))?;
         trainer.model = trainer.model.clone().try_load_record(record).map_err(|e| {
@@ -203,13 +213,12 @@ impl Trainer {
                 trainer.config.method, trainer.config.obs
             ))
         })?;
-        trainer.optim = trainer
-            .optim
-            .clone()
-            .from_bytes(Bytes::from_bytes_vec(optim))
-            .map_err(|e| {
-                TrainError::Corrupted(format!("the optimizer state does not read: {e}"))
-            })?;
+        trainer.optim = Adam::load(
+            trainer.config.ppo.adam_eps,
+            &optim,
+            &trainer.model,
+            &trainer.device,
+        )?;
         let max_level = trainer.curriculum.max_level;
         let c = &state.curriculum;
         if c.kind != trainer.config.curriculum
@@ -234,7 +243,7 @@ impl Trainer {
     #[cfg(not(target_arch = "wasm32"))]
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<(), TrainError> {
         let path = path.as_ref();
-        let bytes = self.checkpoint()?;
+        let bytes = self.checkpoint_blocking()?;
         std::fs::write(path, bytes).map_err(|e| TrainError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
@@ -251,4 +260,49 @@ impl Trainer {
         })?;
         Trainer::from_checkpoint(&bytes)
     }
+}
+
+/// The burnpack bytes of `model`'s weights, read from any device in one async transaction.
+pub(crate) async fn weights_bytes(
+    model: &siams_policy::ActorCritic,
+) -> Result<Vec<u8>, TrainError> {
+    struct Collect(Vec<Tensor<1>>);
+    impl ModuleVisitor for Collect {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let t = param.val();
+            let n = t.shape().num_elements();
+            self.0.push(t.reshape([n]));
+        }
+    }
+    /// Replaces each parameter, in visiting order, by the values read, on flex.
+    struct Rebuild(std::vec::IntoIter<Vec<f32>>, Device);
+    impl ModuleMapper for Rebuild {
+        fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+            let (id, tensor, mapper) = param.consume();
+            let shape = tensor.shape();
+            let values = self.0.next().unwrap_or_default();
+            let copy = Tensor::from_data(TensorData::new(values, shape), &self.1);
+            Param::from_mapped_value(id, copy, mapper)
+        }
+    }
+    let mut collect = Collect(Vec::new());
+    model.visit(&mut collect);
+    let mut tx = Transaction::default();
+    for t in collect.0 {
+        tx = tx.register(t);
+    }
+    let values = tx
+        .execute_async()
+        .await
+        .map_err(TrainError::device)?
+        .into_iter()
+        .map(floats_of)
+        .collect::<Result<Vec<_>, _>>()?;
+    let copy = model
+        .clone()
+        .map(&mut Rebuild(values.into_iter(), Device::flex()));
+    copy.into_record()
+        .into_bytes()
+        .map(|b| b.to_vec())
+        .map_err(|e| TrainError::Corrupted(format!("weights do not serialise: {e}")))
 }

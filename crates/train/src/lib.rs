@@ -24,7 +24,7 @@
 //! assert!(metrics.test_success.is_none()); // no test yet
 //!
 //! // Checkpoints resume where they left off; bad bytes are errors, not panics.
-//! let bytes = trainer.checkpoint().unwrap();
+//! let bytes = trainer.checkpoint_blocking().unwrap();
 //! let resumed = Trainer::from_checkpoint(&bytes).unwrap();
 //! assert_eq!(resumed.updates(), 1);
 //! assert!(Trainer::from_checkpoint(&bytes[..40]).is_err());
@@ -56,12 +56,15 @@
 //! - Gradients: `GradientsParams` has no iterator; `get/remove/register::<D>(ParamId)` with a
 //!   `ModuleVisitor` over the module give global-norm clipping ([`clip`]).
 //! - Records: no generic recorders any more; `Module::into_record()`, `ModuleRecord::
-//!   {into_bytes, from_bytes}`, `Module::try_load_record` and `ModuleOptimizer::{into_bytes,
-//!   from_bytes}` (burnpack) ([`checkpoint`]).
+//!   {into_bytes, from_bytes}` and `Module::try_load_record` (burnpack) ([`checkpoint`]).
+//!   burn's `ModuleOptimizer` serialises Adam with synchronous reads, so the trainer has its
+//!   own Adam ([`adam`]) whose moments it reads asynchronously.
+//! - Devices: `Device` picks the backend at run time; [`Trainer::new_on`] takes any device
+//!   (flex natively and as the browser's fallback, WebGPU in the page).
 #![warn(missing_docs)]
 
+pub mod adam;
 mod batch;
-#[cfg(not(target_arch = "wasm32"))]
 mod block;
 pub mod checkpoint;
 pub mod clip;
@@ -76,6 +79,7 @@ mod trainer;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub use block::block_on;
+pub use block::now_or_never;
 pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
 pub use config::{CurriculumKind, PpoConfig, TestConfig, TrainConfig};
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};

@@ -114,7 +114,7 @@ fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
     let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
     t.step_blocking().unwrap();
     t.step_blocking().unwrap();
-    let bytes = t.checkpoint().unwrap();
+    let bytes = t.checkpoint_blocking().unwrap();
     let mut resumed = Trainer::from_checkpoint(&bytes).unwrap();
     assert_eq!(outputs(&t), outputs(&resumed));
     assert_eq!(resumed.updates(), 2);
@@ -124,7 +124,7 @@ fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
     let m = resumed.step_blocking().unwrap();
     assert_eq!((m.update, m.env_steps), (3, 48));
     // A second checkpoint of the resumed run reads back too.
-    let again = Trainer::from_checkpoint(&resumed.checkpoint().unwrap()).unwrap();
+    let again = Trainer::from_checkpoint(&resumed.checkpoint_blocking().unwrap()).unwrap();
     assert_eq!(again.updates(), 3);
 
     let path = std::env::temp_dir().join(format!("siams-train-{}.ckpt", std::process::id()));
@@ -138,7 +138,7 @@ fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
 #[test]
 fn bad_checkpoints_say_what_is_wrong() {
     let t = Trainer::new(tiny(Method::Siams)).unwrap();
-    let good = t.checkpoint().unwrap();
+    let good = t.checkpoint_blocking().unwrap();
     let err = |bytes: &[u8]| Trainer::from_checkpoint(bytes).err().expect("an error");
 
     assert_eq!(
@@ -174,7 +174,7 @@ fn bad_checkpoints_say_what_is_wrong() {
     let Parts { sections } = decode(&good).unwrap();
     let naive = Trainer::new(tiny(Method::Naive))
         .unwrap()
-        .checkpoint()
+        .checkpoint_blocking()
         .unwrap();
     let naive = decode(&naive).unwrap().sections;
     let spliced = encode(&Parts {

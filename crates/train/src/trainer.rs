@@ -17,7 +17,7 @@
 //! [`Transaction::execute_async`]: burn::tensor::Transaction::execute_async
 
 use burn::module::{Module, ModuleVisitor, Param};
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -26,6 +26,7 @@ use siams_env::{Env, ObsMode, Space, TaskSource, VecEnv, episode_seed};
 use siams_policy::{Actions, ActorCritic, PolicyConfig};
 use web_time::Instant;
 
+use crate::adam::Adam;
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
 use crate::clip::clip_grad_norm;
 use crate::curriculum::{CurriculumState, TaskResult};
@@ -140,10 +141,10 @@ impl ModuleVisitor for Materialise {
 pub struct Trainer {
     pub(crate) config: TrainConfig,
     policy_config: PolicyConfig,
-    device: Device,
+    pub(crate) device: Device,
     infer_device: Device,
     pub(crate) model: ActorCritic,
-    pub(crate) optim: ModuleOptimizer,
+    pub(crate) optim: Adam,
     envs: VecEnv,
     action_space: Space,
     obs_len: usize,
@@ -163,20 +164,31 @@ impl Trainer {
     /// Builds the environments, the policy (on `Device::flex().autodiff()`) and Adam for
     /// `config`, after [validating](TrainConfig::validate) it.
     pub fn new(config: TrainConfig) -> Result<Trainer, TrainError> {
-        let seed = config.seed;
-        Trainer::build(config, seed)
+        Trainer::new_on(config, Device::flex())
     }
 
-    /// [`Trainer::new`] whose environment batch is seeded with `env_seed`.
-    pub(crate) fn build(config: TrainConfig, env_seed: u64) -> Result<Trainer, TrainError> {
+    /// [`Trainer::new`] on `device` (given without autodiff: the policy trains on
+    /// `device.autodiff()` and acts on `device`), e.g. the browser's WebGPU device from
+    /// `Device::wgpu_options().init_async().await`.
+    pub fn new_on(config: TrainConfig, device: Device) -> Result<Trainer, TrainError> {
+        let seed = config.seed;
+        Trainer::build(config, seed, device)
+    }
+
+    /// [`Trainer::new_on`] whose environment batch is seeded with `env_seed`.
+    pub(crate) fn build(
+        config: TrainConfig,
+        env_seed: u64,
+        device: Device,
+    ) -> Result<Trainer, TrainError> {
         config.validate()?;
         let policy_config = config.policy_config()?;
-        let infer_device = Device::flex();
+        let infer_device = device.inner();
         let device = infer_device.clone().autodiff();
         device.seed(config.seed);
         let model = policy_config.init(&device)?;
         model.visit(&mut Materialise);
-        let optim = AdamConfig::new().with_epsilon(config.ppo.adam_eps).init();
+        let optim = Adam::new(config.ppo.adam_eps);
         let space = TaskSpace::new(&config)?;
 
         let probe = config.make_env()?;
