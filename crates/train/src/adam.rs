@@ -259,7 +259,7 @@ mod tests {
     use burn::optim::AdamConfig;
 
     fn values(layer: &Linear) -> Vec<f32> {
-        let mut v = layer.weight.val().into_data().to_vec::<f32>().unwrap();
+        let mut v = layer.weight.val().into_data().try_to_vec::<f32>().unwrap();
         v.extend(
             layer
                 .bias
@@ -267,7 +267,7 @@ mod tests {
                 .unwrap()
                 .val()
                 .into_data()
-                .to_vec::<f32>()
+                .try_to_vec::<f32>()
                 .unwrap(),
         );
         v
