@@ -403,6 +403,13 @@ impl TaskEnv {
         &self.pixels
     }
 
+    /// The `features` observation now, whatever the observation mode, written into `out`
+    /// (resized to the world's feature length).
+    pub fn write_features(&self, out: &mut Vec<f32>) {
+        out.resize(self.world.feature_len(), 0.0);
+        self.world.write_features(self.target.as_ref(), out);
+    }
+
     /// Whether a prop is one of the scenario's, by name.
     fn scenario_prop(&self, name: &str) -> Result<Prop, EnvError> {
         self.store

@@ -33,6 +33,8 @@ use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device, Tensor, TensorData, Transaction};
 
+use siams_policy::ActorCritic;
+
 use crate::adam::Adam;
 use crate::rollout::floats_of;
 
@@ -200,19 +202,11 @@ impl Trainer {
     pub fn from_checkpoint_on(bytes: &[u8], device: Device) -> Result<Trainer, TrainError> {
         let Parts { sections } = decode(bytes)?;
         let [config, state, model, optim] = sections;
-        let config: TrainConfig = serde_json::from_slice(&config)
-            .map_err(|e| TrainError::Corrupted(format!("the configuration does not read: {e}")))?;
+        let config = read_config(&config)?;
         let state: TrainerState = serde_json::from_slice(&state)
             .map_err(|e| TrainError::Corrupted(format!("the training state does not read: {e}")))?;
         let mut trainer = Trainer::build(config, 0, device)?;
-        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(model))
-            .map_err(|e| TrainError::Corrupted(format!("the weights do not read: {e}")))?;
-        trainer.model = trainer.model.clone().try_load_record(record).map_err(|e| {
-            TrainError::Mismatch(format!(
-                "the weights do not fit a {:?} policy with {:?} observations: {e}",
-                trainer.config.method, trainer.config.obs
-            ))
-        })?;
+        trainer.model = load_weights(trainer.model.clone(), model, &trainer.config)?;
         trainer.optim = Adam::load(
             trainer.config.ppo.adam_eps,
             &optim,
@@ -260,6 +254,28 @@ impl Trainer {
         })?;
         Trainer::from_checkpoint(&bytes)
     }
+}
+
+/// The configuration section of a checkpoint.
+pub(crate) fn read_config(bytes: &[u8]) -> Result<TrainConfig, TrainError> {
+    serde_json::from_slice(bytes)
+        .map_err(|e| TrainError::Corrupted(format!("the configuration does not read: {e}")))
+}
+
+/// `model` with the weights section `bytes` loaded (a mismatch names `config`'s policy).
+pub(crate) fn load_weights(
+    model: ActorCritic,
+    bytes: Vec<u8>,
+    config: &TrainConfig,
+) -> Result<ActorCritic, TrainError> {
+    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes))
+        .map_err(|e| TrainError::Corrupted(format!("the weights do not read: {e}")))?;
+    model.try_load_record(record).map_err(|e| {
+        TrainError::Mismatch(format!(
+            "the weights do not fit a {:?} policy with {:?} observations: {e}",
+            config.method, config.obs
+        ))
+    })
 }
 
 /// The burnpack bytes of `model`'s weights, read from any device in one async transaction.

@@ -64,6 +64,7 @@
 #![warn(missing_docs)]
 
 pub mod adam;
+mod agent;
 mod batch;
 mod block;
 pub mod checkpoint;
@@ -77,6 +78,7 @@ pub mod loss;
 mod rollout;
 mod trainer;
 
+pub use agent::Agent;
 #[cfg(not(target_arch = "wasm32"))]
 pub use block::block_on;
 pub use block::now_or_never;

@@ -314,3 +314,55 @@ fn a_trainer_can_move_to_another_thread() {
     fn send<T: Send>() {}
     send::<Trainer>();
 }
+
+#[test]
+fn an_agent_acts_in_a_pixel_world_with_a_features_policy_and_refuses_other_worlds() {
+    let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
+    t.step_blocking().unwrap();
+    let bytes = t.checkpoint_blocking().unwrap();
+    let mut agent = Agent::from_checkpoint(&bytes, 3).unwrap();
+    assert_eq!(agent.config(), t.config());
+
+    // The page's world view renders pixels; the features policy still reads features.
+    let world = siams_env::world_by_name("nav").unwrap();
+    let scenario = siams_ltl::sample::Scenario::by_name("nav1").unwrap();
+    let mut env = siams_env::TaskEnv::new(world, scenario, ObsMode::Pixels).unwrap();
+    env.set_formula("F reach_redbox").unwrap();
+    siams_env::Env::reset(&mut env, 1);
+    let mut actions = Vec::new();
+    for _ in 0..20 {
+        let a = now_or_never(agent.act(&mut env))
+            .expect("flex reads never wait")
+            .unwrap();
+        actions.push(a.clone());
+        let step = siams_env::Env::step(&mut env, &a).unwrap();
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    assert!(!actions.is_empty());
+    // Sampled actions follow the agent's seed.
+    let mut again = Agent::from_checkpoint(&bytes, 3).unwrap();
+    let mut env2 = siams_env::TaskEnv::new(
+        siams_env::world_by_name("nav").unwrap(),
+        siams_ltl::sample::Scenario::by_name("nav1").unwrap(),
+        ObsMode::Pixels,
+    )
+    .unwrap();
+    env2.set_formula("F reach_redbox").unwrap();
+    siams_env::Env::reset(&mut env2, 1);
+    for a in &actions {
+        assert_eq!(&now_or_never(again.act(&mut env2)).unwrap().unwrap(), a);
+        siams_env::Env::step(&mut env2, a).unwrap();
+    }
+
+    let mut arm = siams_env::TaskEnv::new(
+        siams_env::world_by_name("arm").unwrap(),
+        siams_ltl::sample::Scenario::by_name("arm").unwrap(),
+        ObsMode::Pixels,
+    )
+    .unwrap();
+    let err = now_or_never(agent.act(&mut arm)).unwrap().unwrap_err();
+    assert!(err.to_string().contains("nav scenario nav1"), "{err}");
+    assert!(Agent::from_checkpoint(&bytes[..100], 0).is_err());
+}

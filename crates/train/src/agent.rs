@@ -1,0 +1,114 @@
+//! A trained policy acting in one environment a step at a time: the page's world view drives
+//! the agent with it while the user drags detectable areas.
+//!
+//! The policy runs on `Device::flex()` (a copy of the checkpoint's weights, without the
+//! optimizer), so [`Agent::act`]'s reads never wait and [`crate::now_or_never`] can drive it
+//! from synchronous code, also in wasm.
+
+use burn::tensor::Device;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use siams_env::{Action, Env, ObsMode, TaskEnv};
+use siams_policy::ActorCritic;
+
+use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
+use crate::checkpoint::{Parts, decode, load_weights, read_config};
+use crate::rollout::read_batch;
+use crate::{TrainConfig, TrainError};
+
+/// A checkpoint's policy, ready to act in environments of its world and scenario.
+pub struct Agent {
+    config: TrainConfig,
+    model: ActorCritic,
+    space: TaskSpace,
+    device: Device,
+    rng: ChaCha8Rng,
+    greedy: bool,
+    features: Vec<f32>,
+}
+
+impl Agent {
+    /// The policy of a [`crate::Trainer::checkpoint`]; sampled actions follow `seed`.
+    pub fn from_checkpoint(bytes: &[u8], seed: u64) -> Result<Agent, TrainError> {
+        let Parts { sections } = decode(bytes)?;
+        let [config, _, weights, _] = sections;
+        let config = read_config(&config)?;
+        config.validate()?;
+        let device = Device::flex();
+        let model = config.policy_config()?.init(&device)?;
+        let model = load_weights(model, weights, &config)?;
+        Ok(Agent {
+            space: TaskSpace::new(&config)?,
+            config,
+            model,
+            device,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            greedy: false,
+            features: Vec::new(),
+        })
+    }
+
+    /// The configuration the policy was trained with.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// Take the most likely action (the Gaussian's mean) instead of sampling.
+    pub fn set_greedy(&mut self, greedy: bool) {
+        self.greedy = greedy;
+    }
+
+    /// Whether the policy takes the most likely action.
+    pub fn greedy(&self) -> bool {
+        self.greedy
+    }
+
+    /// Whether `env` is of the world and scenario the policy was trained on (an error saying
+    /// which when not).
+    pub fn check(&self, env: &TaskEnv) -> Result<(), TrainError> {
+        let (world, scenario) = (env.world().name(), env.scenario().name.as_str());
+        if world != self.config.env || scenario != self.config.scenario {
+            return Err(TrainError::Mismatch(format!(
+                "the policy was trained on {} scenario {}, not {world} scenario {scenario}",
+                self.config.env, self.config.scenario
+            )));
+        }
+        Ok(())
+    }
+
+    /// The policy's action for `env`'s current state (its camera image or features, whatever
+    /// `env`'s own observation mode), clipped to the action space. An environment of another
+    /// world or scenario is an error. Use one agent per environment: it remembers the
+    /// translations of that environment's formulas into its own store.
+    pub async fn act(&mut self, env: &mut TaskEnv) -> Result<Action, TrainError> {
+        self.check(env)?;
+        let formula = self.space.shared(Pool::Test, 0, env, env.formula())?;
+        let (spec, next) = (env.next_spec_vector(), env.next_symbol());
+        let obs = match self.config.obs {
+            ObsMode::Pixels => HostObs::Pixels(env.camera_image()),
+            ObsMode::Features => {
+                env.write_features(&mut self.features);
+                HostObs::Features(&self.features, self.features.len())
+            }
+        };
+        let input = self.space.input(
+            &HostBatch {
+                obs,
+                specs: &[spec],
+                next: &[next],
+                formulas: &[formula],
+            },
+            self.model.config().max_symbols,
+            &self.device,
+        )?;
+        let out = self.model.forward(&input)?;
+        let actions = if self.greedy {
+            out.dist.mode()
+        } else {
+            out.dist
+                .sample(out.dist.draw_noise(&mut self.rng, &self.device))?
+        };
+        let (actions, _) = read_batch(actions, Vec::new()).await?;
+        Ok(env.action_space().clip(&actions.action(0)))
+    }
+}
