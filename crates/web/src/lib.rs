@@ -28,14 +28,18 @@
 
 pub mod analysis;
 pub mod playground;
+pub mod train;
 pub mod view3d;
+#[cfg(target_arch = "wasm32")]
+pub mod worker;
 pub mod world;
 
 pub use analysis::{
     Analysis, ErrorInfo, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze,
 };
 pub use playground::{HistoryEntry, Session, StepResult};
-pub use world::{WorldSession, WorldState};
+pub use train::{Backend, Heatmap, Progress, SessionInfo, TrainSession};
+pub use world::{PolicyInfo, WorldSession, WorldState};
 
 use serde::Serialize;
 use wasm_bindgen::JsCast;
@@ -45,7 +49,7 @@ use wasm_bindgen::prelude::*;
 pub const PANIC_REPORTER: &str = "siamsReportPanic";
 
 /// Serializes `value` for JS (plain objects and arrays, `null` for `None`).
-fn to_js<T: Serialize>(value: &T) -> JsValue {
+pub(crate) fn to_js<T: Serialize>(value: &T) -> JsValue {
     let serializer = serde_wasm_bindgen::Serializer::json_compatible();
     match value.serialize(&serializer) {
         Ok(v) => v,
@@ -142,14 +146,14 @@ impl Playground {
 
 /// A successful world-view result for JS: `{ok: true, …the value's fields}`.
 #[derive(Serialize)]
-struct Done<T> {
-    ok: bool,
+pub(crate) struct Done<T> {
+    pub ok: bool,
     #[serde(flatten)]
-    value: T,
+    pub value: T,
 }
 
 /// `{ok: true, …}` for `Ok`, `{ok: false, error: {message, …}}` for `Err`.
-fn result_js<T: Serialize>(result: Result<T, String>) -> JsValue {
+pub(crate) fn result_js<T: Serialize>(result: Result<T, String>) -> JsValue {
     match result {
         Ok(value) => to_js(&Done { ok: true, value }),
         Err(message) => to_js(&Failure::message(message)),
@@ -270,6 +274,22 @@ impl WorldView {
     /// The agent's 80×60 camera image, RGBA.
     pub fn camera_rgba(&mut self) -> Vec<u8> {
         self.session.camera_rgba().to_vec()
+    }
+
+    /// Loads a training checkpoint's policy to drive the agent: `{ok: true, method, obs,
+    /// scenario}` or `{ok: false, error}` (the previous policy stays).
+    pub fn set_policy(&mut self, checkpoint: &[u8], seed: u32) -> JsValue {
+        result_js(self.session.set_policy(checkpoint, u64::from(seed)))
+    }
+
+    /// Whether the policy takes its most likely action instead of sampling.
+    pub fn set_policy_greedy(&mut self, greedy: bool) {
+        self.session.set_policy_greedy(greedy);
+    }
+
+    /// One step of the loaded policy: `{ok, action, state}` or `{ok: false, error}`.
+    pub fn policy_step(&mut self) -> JsValue {
+        result_js(self.session.policy_step())
     }
 
     /// FNV-1a 64 of the camera image's RGB bytes (16 hex digits).

@@ -19,8 +19,10 @@ use serde::Serialize;
 use siams_env::{Action, Env, EnvError, ObsMode, TaskEnv, target_of, world_by_name};
 use siams_ltl::Status;
 use siams_ltl::sample::Scenario;
+use siams_policy::Method;
 use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
+use siams_train::{Agent, now_or_never};
 
 /// The scenarios the page offers, with the world each runs in.
 pub const SCENARIOS: [(&str, &str); 3] = [("nav1", "nav"), ("nav2", "nav"), ("arm", "arm")];
@@ -67,6 +69,8 @@ pub struct WorldSession {
     paper_ranges: bool,
     last_reward: Option<f32>,
     rgba: Vec<u8>,
+    /// The trained policy that drives the agent on request ([`WorldSession::policy_step`]).
+    agent: Option<Agent>,
 }
 
 /// One proposition's detectable region, as the map draws it.
@@ -139,6 +143,17 @@ pub struct WorldState {
     pub paper_ranges: bool,
 }
 
+/// The policy a [`WorldSession`] drives the agent with.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PolicyInfo {
+    /// The task-conditioning method it was trained with.
+    pub method: Method,
+    /// The observations it reads.
+    pub obs: ObsMode,
+    /// The curriculum scenario it was trained on.
+    pub scenario: String,
+}
+
 /// The result of one key press or step.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StepReport {
@@ -163,6 +178,7 @@ impl WorldSession {
             paper_ranges: true,
             last_reward: None,
             rgba: vec![255; (OBS_WIDTH * OBS_HEIGHT * 4) as usize],
+            agent: None,
         };
         session.reset(0);
         Ok(session)
@@ -270,6 +286,44 @@ impl WorldSession {
             .target()
             .ok_or("there is no next symbol to walk to")?;
         let action = self.env.world().scripted_action(&target);
+        self.step(action)
+    }
+
+    /// Loads the policy of a training checkpoint to drive the agent (sampled actions follow
+    /// `seed`). A checkpoint that does not read, or whose policy was trained on another world
+    /// or scenario, is an error, and the previous policy stays.
+    pub fn set_policy(&mut self, checkpoint: &[u8], seed: u64) -> Result<PolicyInfo, String> {
+        let agent = Agent::from_checkpoint(checkpoint, seed).map_err(|e| e.to_string())?;
+        agent.check(&self.env).map_err(|e| e.to_string())?;
+        let c = agent.config();
+        let info = PolicyInfo {
+            method: c.method,
+            obs: c.obs,
+            scenario: c.scenario.clone(),
+        };
+        let greedy = self.agent.as_ref().is_some_and(Agent::greedy);
+        self.agent = Some(agent);
+        self.set_policy_greedy(greedy);
+        Ok(info)
+    }
+
+    /// Whether the policy takes its most likely action instead of sampling one.
+    pub fn set_policy_greedy(&mut self, greedy: bool) {
+        if let Some(agent) = &mut self.agent {
+            agent.set_greedy(greedy);
+        }
+    }
+
+    /// Takes the loaded policy's step on the current formula and specs; an error when no
+    /// policy is loaded or the episode is over.
+    pub fn policy_step(&mut self) -> Result<StepReport, String> {
+        let agent = self
+            .agent
+            .as_mut()
+            .ok_or("no policy is loaded: train one, or load a checkpoint")?;
+        let action = now_or_never(agent.act(&mut self.env))
+            .ok_or("the policy's device needs asynchronous reads")?
+            .map_err(|e| e.to_string())?;
         self.step(action)
     }
 

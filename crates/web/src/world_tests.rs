@@ -241,3 +241,55 @@ fn formulas_find_the_scenario_that_has_their_propositions() {
     assert_eq!(WorldSession::scenario_for("F banana", "nav1"), None);
     assert_eq!(WorldSession::scenario_for("F (", "nav1"), None);
 }
+
+/// A checkpoint of a tiny navigation-scenario-1 run (features).
+fn nav1_checkpoint() -> Vec<u8> {
+    let config = serde_json::from_str(crate::train::tests::TINY).unwrap();
+    let mut trainer = siams_train::Trainer::new(config).unwrap();
+    trainer.step_blocking().unwrap();
+    trainer.checkpoint_blocking().unwrap()
+}
+
+#[test]
+fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
+    let bytes = nav1_checkpoint();
+    let mut s = nav();
+    s.set_formula("F check_letter_left").unwrap();
+    let err = s.policy_step().unwrap_err();
+    assert!(err.contains("no policy"), "{err}");
+    let info = s.set_policy(&bytes, 1).unwrap();
+    assert_eq!(
+        (info.scenario.as_str(), info.obs),
+        ("nav1", siams_env::ObsMode::Features)
+    );
+    let start = s.state();
+    let mut moved = false;
+    for k in 0..30 {
+        if k == 10 {
+            // Dragging the area between steps changes the spec the policy reads.
+            s.drag_area("check_letter_left", 2.0, 5.0).unwrap();
+        }
+        match s.policy_step() {
+            Ok(report) => moved |= report.state.agent != start.agent,
+            Err(e) => {
+                assert!(e.contains("episode is over"), "{e}");
+                break;
+            }
+        }
+    }
+    assert!(moved, "the policy never moved the agent");
+    assert!(s.state().steps > 0);
+}
+
+#[test]
+fn a_policy_of_another_world_or_a_bad_file_is_refused_and_the_old_one_stays() {
+    let bytes = nav1_checkpoint();
+    let mut arm = WorldSession::new("arm", "arm").unwrap();
+    let err = arm.set_policy(&bytes, 0).unwrap_err();
+    assert!(err.contains("nav scenario nav1"), "{err}");
+    let mut s = nav();
+    s.set_policy(&bytes, 0).unwrap();
+    let err = s.set_policy(&bytes[..64], 0).unwrap_err();
+    assert!(!err.is_empty());
+    assert!(s.policy_step().is_ok(), "the first policy stays");
+}

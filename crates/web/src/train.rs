@@ -1,0 +1,299 @@
+//! The training panel's session: a [`Trainer`] stepped by the page's Web Worker
+//! (`web/train-worker.js`), with the backend it runs on and the data behind the panel's
+//! charts and curriculum heatmap.
+//!
+//! The worker owns one [`TrainSession`]; the page talks to it with messages and gets plain
+//! objects back ([`Progress`], [`SessionInfo`], [`Heatmap`]). Choosing the device is the wasm
+//! wrapper's job (WebGPU when the browser has it, else `Device::flex()`); everything here is
+//! plain Rust and tested natively.
+
+use burn::tensor::Device;
+use serde::Serialize;
+use siams_train::{TrainConfig, Trainer, UpdateMetrics};
+
+/// Which backend a session trains on, as the panel shows it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Backend {
+    /// `webgpu` or `cpu`.
+    pub kind: &'static str,
+    /// What the panel shows, e.g. "WebGPU (SwiftShader Device)" or "CPU (burn flex)".
+    pub label: String,
+    /// Why the CPU is used when WebGPU was asked for (`None` otherwise).
+    pub fallback_reason: Option<String>,
+}
+
+impl Backend {
+    /// burn's CPU backend, with the reason WebGPU is not used (if it was asked for).
+    pub fn cpu(fallback_reason: Option<String>) -> Backend {
+        Backend {
+            kind: "cpu",
+            label: "CPU (burn flex)".to_owned(),
+            fallback_reason,
+        }
+    }
+
+    /// burn's wgpu backend on the browser's WebGPU adapter `adapter`.
+    pub fn webgpu(adapter: &str) -> Backend {
+        let label = if adapter.is_empty() {
+            "WebGPU".to_owned()
+        } else {
+            format!("WebGPU ({adapter})")
+        };
+        Backend {
+            kind: "webgpu",
+            label,
+            fallback_reason: None,
+        }
+    }
+}
+
+/// What one [`TrainSession::step`] reports.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Progress {
+    /// The update's metrics (CleanRL's names; `tests` on test updates).
+    pub metrics: UpdateMetrics,
+    /// Whether the run reached its step budget.
+    pub done: bool,
+}
+
+/// A curriculum task, as the heatmap's row.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HeatTask {
+    /// The formula, in Spot syntax.
+    pub task: String,
+    /// Its level (number of symbols).
+    pub level: usize,
+}
+
+/// One test, as the heatmap's column.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HeatTest {
+    /// Updates done when it ran.
+    pub update: u64,
+    /// Environment steps done when it ran.
+    pub env_steps: u64,
+    /// The level it tested.
+    pub level: usize,
+    /// Per row of [`Heatmap::tasks`]: the task's success, `null` where it was not tested.
+    pub success: Vec<Option<f32>>,
+}
+
+/// The paper's Fig. 4: every curriculum task × every test, brightness = success rate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Heatmap {
+    /// The rows, level by level.
+    pub tasks: Vec<HeatTask>,
+    /// The columns, oldest first.
+    pub tests: Vec<HeatTest>,
+}
+
+/// Where a session stands.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SessionInfo {
+    /// The run's configuration.
+    pub config: TrainConfig,
+    /// The backend it trains on.
+    pub backend: Backend,
+    /// Updates done.
+    pub updates: u64,
+    /// Environment steps done.
+    pub env_steps: u64,
+    /// The curriculum level.
+    pub level: usize,
+    /// The scenario's highest level.
+    pub max_level: usize,
+}
+
+/// One training run in the page.
+pub struct TrainSession {
+    trainer: Trainer,
+    backend: Backend,
+}
+
+impl TrainSession {
+    /// A new run of `config` (a [`TrainConfig`] as JSON; missing fields take their defaults)
+    /// on `device`. An unknown field or a bad value is an error naming it.
+    pub fn new(config: &str, device: Device, backend: Backend) -> Result<TrainSession, String> {
+        let config: TrainConfig =
+            serde_json::from_str(config).map_err(|e| format!("the configuration: {e}"))?;
+        let trainer = Trainer::new_on(config, device).map_err(|e| e.to_string())?;
+        Ok(TrainSession { trainer, backend })
+    }
+
+    /// A run resumed from [`TrainSession::checkpoint`]'s bytes (a file the page saved) on
+    /// `device`. A truncated, altered or mismatched file is an error saying what is wrong.
+    pub fn from_checkpoint(
+        bytes: &[u8],
+        device: Device,
+        backend: Backend,
+    ) -> Result<TrainSession, String> {
+        let trainer = Trainer::from_checkpoint_on(bytes, device).map_err(|e| e.to_string())?;
+        Ok(TrainSession { trainer, backend })
+    }
+
+    /// One rollout and PPO update (and a curriculum test when due). After the step budget
+    /// it is an error: raise it with [`TrainSession::set_total_steps`].
+    pub async fn step(&mut self) -> Result<Progress, String> {
+        if self.trainer.done() {
+            return Err(format!(
+                "the run reached its {} steps: raise the step budget to go on",
+                self.trainer.config().total_steps
+            ));
+        }
+        let metrics = self.trainer.step().await.map_err(|e| e.to_string())?;
+        Ok(Progress {
+            metrics,
+            done: self.trainer.done(),
+        })
+    }
+
+    /// Changes the step budget (a run that reached it can go on).
+    pub fn set_total_steps(&mut self, total_steps: u64) {
+        self.trainer.set_total_steps(total_steps);
+    }
+
+    /// The whole training state as checkpoint bytes (what "Save" downloads, and what the world
+    /// view's policy loads).
+    pub async fn checkpoint(&self) -> Result<Vec<u8>, String> {
+        self.trainer.checkpoint().await.map_err(|e| e.to_string())
+    }
+
+    /// Where the run stands.
+    pub fn info(&self) -> SessionInfo {
+        let c = self.trainer.curriculum();
+        SessionInfo {
+            config: self.trainer.config().clone(),
+            backend: self.backend.clone(),
+            updates: self.trainer.updates(),
+            env_steps: self.trainer.env_steps(),
+            level: c.level,
+            max_level: c.max_level,
+        }
+    }
+
+    /// Every task × every test so far (a resumed run keeps its tests).
+    pub fn heatmap(&self) -> Heatmap {
+        let max_level = self.trainer.curriculum().max_level;
+        let tasks: Vec<HeatTask> = (1..=max_level)
+            .flat_map(|level| {
+                self.trainer.tasks(level).iter().map(move |task| HeatTask {
+                    task: task.clone(),
+                    level,
+                })
+            })
+            .collect();
+        let tests = self
+            .trainer
+            .curriculum()
+            .history
+            .iter()
+            .map(|record| HeatTest {
+                update: record.update,
+                env_steps: record.env_steps,
+                level: record.level,
+                success: tasks
+                    .iter()
+                    .map(|row| {
+                        record
+                            .tasks
+                            .iter()
+                            .find(|r| r.level == row.level && r.task == row.task)
+                            .map(|r| r.success)
+                    })
+                    .collect(),
+            })
+            .collect();
+        Heatmap { tasks, tests }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use siams_train::block_on;
+
+    /// A small features run whose second update tests the curriculum.
+    pub(crate) const TINY: &str = r#"{"obs": "features", "seed": 2, "total_steps": 48,
+        "ppo": {"envs": 2, "steps": 8, "minibatch_size": 8, "epochs": 1},
+        "test": {"episodes_per_task": 1, "every_updates": 2, "parallel": 4}}"#;
+
+    fn cpu() -> (Device, Backend) {
+        (Device::flex(), Backend::cpu(None))
+    }
+
+    #[test]
+    fn steps_report_metrics_and_fill_the_heatmap() {
+        let (device, backend) = cpu();
+        let mut s = TrainSession::new(TINY, device, backend).unwrap();
+        let h = s.heatmap();
+        assert!(h.tests.is_empty());
+        assert!(h.tasks.iter().any(|t| t.level == 1) && h.tasks.iter().any(|t| t.level == 2));
+        let first = block_on(s.step()).unwrap();
+        assert_eq!((first.metrics.update, first.done), (1, false));
+        let second = block_on(s.step()).unwrap();
+        assert!(second.metrics.tests.is_some());
+        let h = s.heatmap();
+        assert_eq!(h.tests.len(), 1);
+        let column = &h.tests[0];
+        assert_eq!(column.success.len(), h.tasks.len());
+        // Level 1 is tested, the levels above are not.
+        for (row, cell) in h.tasks.iter().zip(&column.success) {
+            assert_eq!(cell.is_some(), row.level == 1, "{row:?}");
+        }
+        let info = s.info();
+        assert_eq!((info.updates, info.env_steps, info.level), (2, 32, 1));
+        assert_eq!(info.backend.kind, "cpu");
+    }
+
+    #[test]
+    fn the_budget_ends_a_run_until_it_is_raised() {
+        let (device, backend) = cpu();
+        let mut s = TrainSession::new(TINY, device, backend).unwrap();
+        for _ in 0..3 {
+            block_on(s.step()).unwrap();
+        }
+        let err = block_on(s.step()).unwrap_err();
+        assert!(err.contains("48 steps"), "{err}");
+        s.set_total_steps(64);
+        assert!(block_on(s.step()).unwrap().done);
+    }
+
+    #[test]
+    fn checkpoints_resume_with_their_tests_and_bad_files_are_errors() {
+        let (device, backend) = cpu();
+        let mut s = TrainSession::new(TINY, device, backend).unwrap();
+        block_on(s.step()).unwrap();
+        block_on(s.step()).unwrap();
+        let bytes = block_on(s.checkpoint()).unwrap();
+        let (device, backend) = cpu();
+        let resumed = TrainSession::from_checkpoint(&bytes, device, backend).unwrap();
+        assert_eq!(resumed.info().updates, 2);
+        assert_eq!(resumed.heatmap(), s.heatmap());
+        let (device, backend) = cpu();
+        let err = TrainSession::from_checkpoint(&bytes[..bytes.len() / 2], device, backend)
+            .err()
+            .unwrap();
+        assert!(err.contains("truncated") || err.contains("ends"), "{err}");
+    }
+
+    #[test]
+    fn bad_configurations_name_the_field() {
+        let bad = |json: &str| {
+            let (device, backend) = cpu();
+            TrainSession::new(json, device, backend).err().unwrap()
+        };
+        assert!(bad(r#"{"ppo": {"envs": 0}}"#).contains("ppo.envs"));
+        assert!(bad(r#"{"methd": "care"}"#).contains("methd"));
+        assert!(bad("not json").contains("configuration"));
+    }
+
+    #[test]
+    fn backends_say_what_they_are() {
+        assert_eq!(Backend::webgpu("SwiftShader").label, "WebGPU (SwiftShader)");
+        let cpu = Backend::cpu(Some("no adapter".into()));
+        assert_eq!(
+            (cpu.kind, cpu.fallback_reason.as_deref()),
+            ("cpu", Some("no adapter"))
+        );
+    }
+}

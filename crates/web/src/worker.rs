@@ -1,0 +1,166 @@
+//! The training worker's wasm API (`web/train-worker.js` runs it in a Web Worker): picks the
+//! device, owns one [`TrainSession`] and returns promises of plain objects.
+//!
+//! Every method that can fail resolves to `{ok: false, error: {message}}` and changes nothing;
+//! a second call while a step is running resolves to an error instead of blocking.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+
+use burn::tensor::Device;
+use js_sys::{Promise, Uint8Array};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+use wasm_bindgen_futures::future_to_promise;
+
+use crate::train::{Backend, TrainSession};
+use crate::{Done, result_js, to_js};
+
+/// The device for `backend` (`auto`/`webgpu`: burn's wgpu runtime on the browser's WebGPU
+/// adapter, falling back to the CPU with the reason; `cpu`: burn flex).
+async fn device_for(backend: &str) -> Result<(Device, Backend), String> {
+    match backend {
+        "cpu" => Ok((Device::flex(), Backend::cpu(None))),
+        "auto" | "webgpu" => Ok(webgpu_or_cpu().await),
+        other => Err(format!(
+            "there is no backend `{other}`: use auto, webgpu or cpu"
+        )),
+    }
+}
+
+#[cfg(feature = "webgpu")]
+async fn webgpu_or_cpu() -> (Device, Backend) {
+    match Device::wgpu_options().init_with_setup_async().await {
+        Ok((device, setup)) => {
+            let adapter = setup.adapter.get_info().name;
+            (device, Backend::webgpu(&adapter))
+        }
+        Err(e) => (
+            Device::flex(),
+            Backend::cpu(Some(format!("WebGPU is unavailable: {e}"))),
+        ),
+    }
+}
+
+#[cfg(not(feature = "webgpu"))]
+async fn webgpu_or_cpu() -> (Device, Backend) {
+    (
+        Device::flex(),
+        Backend::cpu(Some("this build has no WebGPU backend".to_owned())),
+    )
+}
+
+/// A session's state for JS: `{ok: true, info, heatmap}`.
+#[derive(Serialize)]
+struct Ready {
+    info: crate::train::SessionInfo,
+    heatmap: crate::train::Heatmap,
+}
+
+fn ready(session: &TrainSession) -> Ready {
+    Ready {
+        info: session.info(),
+        heatmap: session.heatmap(),
+    }
+}
+
+/// One training run for the worker. Create it with [`Training::create`] or
+/// [`Training::resume`]; each method returns a promise.
+#[wasm_bindgen]
+pub struct Training {
+    session: Rc<RefCell<TrainSession>>,
+}
+
+/// Why a call found the session busy.
+const BUSY: &str = "the trainer is busy with another call";
+
+#[wasm_bindgen]
+impl Training {
+    /// A new run: `config` is a `TrainConfig` as JSON, `backend` is `auto`, `webgpu` or
+    /// `cpu`. Resolves to `{ok: true, training, info, heatmap}` or `{ok: false, error}`.
+    pub fn create(config: String, backend: String) -> Promise {
+        future_to_promise(async move {
+            let made = match device_for(&backend).await {
+                Ok((device, backend)) => TrainSession::new(&config, device, backend),
+                Err(e) => Err(e),
+            };
+            Ok(wrap(made))
+        })
+    }
+
+    /// A run resumed from a checkpoint file's bytes on `backend`; resolves as
+    /// [`Training::create`].
+    pub fn resume(bytes: Vec<u8>, backend: String) -> Promise {
+        future_to_promise(async move {
+            let made = match device_for(&backend).await {
+                Ok((device, backend)) => TrainSession::from_checkpoint(&bytes, device, backend),
+                Err(e) => Err(e),
+            };
+            Ok(wrap(made))
+        })
+    }
+
+    /// One update: resolves to `{ok: true, metrics, done, info, heatmap}` or `{ok: false,
+    /// error}`.
+    pub fn step(&self) -> Promise {
+        let session = self.session.clone();
+        future_to_promise(async move {
+            let Ok(mut s) = session.try_borrow_mut() else {
+                return Ok(result_js::<()>(Err(BUSY.to_owned())));
+            };
+            #[derive(Serialize)]
+            struct Stepped {
+                #[serde(flatten)]
+                progress: crate::train::Progress,
+                #[serde(flatten)]
+                ready: Ready,
+            }
+            let result = s.step().await.map(|progress| Stepped {
+                progress,
+                ready: ready(&s),
+            });
+            Ok(result_js(result))
+        })
+    }
+
+    /// The checkpoint's bytes: resolves to a `Uint8Array`, or `{ok: false, error}`.
+    pub fn checkpoint(&self) -> Promise {
+        let session = self.session.clone();
+        future_to_promise(async move {
+            let Ok(s) = session.try_borrow() else {
+                return Ok(result_js::<()>(Err(BUSY.to_owned())));
+            };
+            Ok(match s.checkpoint().await {
+                Ok(bytes) => Uint8Array::from(bytes.as_slice()).into(),
+                Err(e) => result_js::<()>(Err(e)),
+            })
+        })
+    }
+
+    /// Changes the step budget: `{ok: true, info, heatmap}`.
+    pub fn set_total_steps(&self, total_steps: f64) -> JsValue {
+        let Ok(mut s) = self.session.try_borrow_mut() else {
+            return result_js::<()>(Err(BUSY.to_owned()));
+        };
+        s.set_total_steps(total_steps.max(0.0) as u64);
+        result_js(Ok(ready(&s)))
+    }
+}
+
+/// `{ok: true, training, info, heatmap}` for a made session, else `{ok: false, error}`.
+fn wrap(made: Result<TrainSession, String>) -> JsValue {
+    match made {
+        Err(e) => result_js::<()>(Err(e)),
+        Ok(session) => {
+            let value = to_js(&Done {
+                ok: true,
+                value: ready(&session),
+            });
+            let training = Training {
+                session: Rc::new(RefCell::new(session)),
+            };
+            let _ = js_sys::Reflect::set(&value, &JsValue::from_str("training"), &training.into());
+            value
+        }
+    }
+}
