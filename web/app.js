@@ -1,9 +1,11 @@
 // The LTL playground: binds the page's controls to the wasm API of crates/web (`analyze`,
 // `Playground`), which Trunk publishes as `window.wasmBindings`. Each valid formula is also
-// announced as a `siams-formula` event, which the world view (world.js) takes as its task.
+// announced as a `siams-formula` event, which the world view (world.js) takes as its task; the
+// training panel (train.js) runs in a worker and announces each policy as `siams-policy`.
 
 import { guard } from './guard.js';
 import { renderTree } from './tree.js';
+import { startTraining } from './train.js';
 import { startWorld } from './world.js';
 
 /** Formulas from the paper, and one in LTL2Action's prefix form. */
@@ -229,6 +231,7 @@ function start(api) {
   }));
 
   guard(() => startWorld(api));
+  guard(startTraining);
   const fromHash = location.hash.startsWith('#f=') ? safeDecode(location.hash.slice(3)) : null;
   input.value = fromHash ?? PRESETS[0][1];
   input.disabled = false;

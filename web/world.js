@@ -40,6 +40,9 @@ export function startWorld(api) {
   let drag = null; // {proposition, rim} while a disc is being dragged
   let arm = null; // the 3D view, once attached
   let armPending = null;
+  let policyBytes = null; // the latest checkpoint from the training panel
+  let policyInfo = null; // what the view's policy is ({method, obs, scenario}), if it fits
+  let policyTimer = null; // the Run-policy loop, while running
 
   const frame = document.createElement('canvas');
   frame.width = 80;
@@ -303,6 +306,63 @@ export function startWorld(api) {
     const seed = seedNumber();
     state = world.reset(seed).state;
     ensureArmView();
+    attachPolicy();
+  }
+
+  // ---- the policy ------------------------------------------------------------------------
+
+  /** Gives the current view the latest policy; shows what it is, or why it does not fit. */
+  function attachPolicy() {
+    if (!policyBytes) return;
+    const result = world.set_policy(policyBytes, seedNumber());
+    policyInfo = result.ok ? result : null;
+    const label = $('world-policy');
+    label.textContent = result.ok
+      ? `${result.method} on ${result.obs}, trained on ${result.scenario}`
+      : `does not fit this world: ${result.error.message}`;
+    world.set_policy_greedy($('world-policy-greedy').checked);
+    if (!policyInfo) stopPolicy();
+    renderPolicyButtons();
+  }
+
+  function renderPolicyButtons() {
+    $('world-policy-run').disabled = !policyInfo;
+    $('world-policy-step').disabled = !policyInfo || policyTimer !== null;
+    $('world-policy-run').textContent = policyTimer === null ? 'Run policy' : 'Stop policy';
+  }
+
+  /** One policy step; at the episode's end, a fresh episode after a pause while running. */
+  function policyStep() {
+    if (state.done) {
+      if (policyTimer !== null) apply(world.reset(seedNumber()));
+      return;
+    }
+    apply(world.policy_step());
+  }
+
+  function stopPolicy() {
+    if (policyTimer !== null) clearInterval(policyTimer);
+    policyTimer = null;
+    renderPolicyButtons();
+  }
+
+  /** Steps the policy every 100 ms (dragging an area meanwhile changes what it aims for). */
+  function runPolicy() {
+    if (policyTimer !== null) {
+      stopPolicy();
+      return;
+    }
+    let endedAt = null;
+    policyTimer = setInterval(() => guard(() => {
+      if (state.done) {
+        // Show the outcome for a second before the next episode.
+        endedAt ??= performance.now();
+        if (performance.now() - endedAt < 1000) return;
+        endedAt = null;
+      }
+      policyStep();
+    }), 100);
+    renderPolicyButtons();
   }
 
   function setTask(source) {
@@ -407,6 +467,15 @@ export function startWorld(api) {
     apply(world.set_paper_ranges(event.target.checked));
   }));
   addEventListener('siams-formula', (event) => guard(() => setTask(event.detail)));
+  addEventListener('siams-policy', (event) => guard(() => {
+    policyBytes = event.detail;
+    attachPolicy();
+  }));
+  $('world-policy-run').addEventListener('click', () => guard(runPolicy));
+  $('world-policy-step').addEventListener('click', () => guard(policyStep));
+  $('world-policy-greedy').addEventListener('change', (event) => guard(() => {
+    world.set_policy_greedy(event.target.checked);
+  }));
 
   // For the browser tests and the curious: the state and the camera's checksum.
   window.siamsWorld = {
@@ -415,6 +484,9 @@ export function startWorld(api) {
     toCanvas: (x, y) => transform().toCanvas(x, y),
     /** The proposition whose sphere is under CSS pixel (x, y) of the 3D view, or null. */
     pickArm: (x, y) => (arm ? arm.view.pick(world, x, y) ?? null : null),
+    /** The policy driving the agent ({method, obs, scenario}), or null. */
+    policy: () => policyInfo,
+    policyRunning: () => policyTimer !== null,
   };
   state = world.reset(seedNumber()).state;
   render();

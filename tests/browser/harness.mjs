@@ -121,3 +121,48 @@ export function decodePng(png) {
   }
   return { width, height, channels, pixels };
 }
+
+/** How long a UI update may take to show (ms). */
+export const SHOW_MS = 5_000;
+
+/** Sets the playground's formula, which becomes the world's task. */
+export async function setTask(page, text) {
+  await page.getByTestId('formula-input').fill(text);
+  await page.getByTestId('world-task').filter({ hasText: text }).waitFor({ timeout: SHOW_MS });
+}
+
+/** The page coordinates of the world's floor point (x, y) on the map canvas. */
+export async function mapPoint(page, x, y) {
+  await page.getByTestId('world-map').scrollIntoViewIfNeeded();
+  const [cx, cy] = await page.evaluate(([wx, wy]) => window.siamsWorld.toCanvas(wx, wy), [x, y]);
+  const map = page.getByTestId('world-map');
+  const box = await map.boundingBox();
+  const size = await map.evaluate((c) => [c.width, c.height]);
+  return [box.x + (cx / size[0]) * box.width, box.y + (cy / size[1]) * box.height];
+}
+
+/** Drags the detectable area of `proposition` from its centre to the floor point `to`. */
+export async function dragArea(page, proposition, to) {
+  const area = await page.evaluate(
+    (p) => window.siamsWorld.state().areas.find((a) => a.proposition === p),
+    proposition,
+  );
+  const [fx, fy] = await mapPoint(page, area.centre[0], area.centre[1]);
+  const [tx, ty] = await mapPoint(page, to[0], to[1]);
+  await page.mouse.move(fx, fy);
+  await page.mouse.down();
+  await page.mouse.move((fx + tx) / 2, (fy + ty) / 2, { steps: 4 });
+  await page.mouse.move(tx, ty, { steps: 4 });
+  await page.mouse.up();
+}
+
+/** How many distinct colours a 2D canvas shows. */
+export async function colours(page, testid) {
+  return page.evaluate((id) => {
+    const canvas = document.querySelector(`[data-testid="${id}"]`);
+    const data = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+    const seen = new Set();
+    for (let i = 0; i < data.length; i += 4) seen.add((data[i] << 16) | (data[i + 1] << 8) | data[i + 2]);
+    return seen.size;
+  }, testid);
+}

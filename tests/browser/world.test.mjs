@@ -6,15 +6,12 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
-import { decodePng, launch, openPage } from './harness.mjs';
+import { SHOW_MS, colours, decodePng, dragArea, launch, openPage, setTask } from './harness.mjs';
 
 /** The key path crates/web's native tests replay too. */
 const FIXTURE = JSON.parse(
   readFileSync(new URL('./fixtures/nav-left-path.json', import.meta.url), 'utf8'),
 );
-
-/** How long a UI update may take to show (ms). */
-const SHOW_MS = 5_000;
 
 let browser;
 
@@ -26,53 +23,11 @@ after(async () => {
   await browser?.close();
 });
 
-/** Sets the playground's formula, which becomes the world's task. */
-async function setTask(page, text) {
-  await page.getByTestId('formula-input').fill(text);
-  await page.getByTestId('world-task').filter({ hasText: text }).waitFor({ timeout: SHOW_MS });
-}
-
 /** Resets the world with `seed`. */
 async function resetWith(page, seed) {
   await page.getByTestId('world-seed').fill(String(seed));
   await page.getByTestId('world-reset').click();
   await page.waitForFunction((s) => window.siamsWorld.state().seed === s && window.siamsWorld.state().steps === 0, seed);
-}
-
-/** How many distinct colours a 2D canvas shows. */
-async function colours(page, testid) {
-  return page.evaluate((id) => {
-    const canvas = document.querySelector(`[data-testid="${id}"]`);
-    const data = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
-    const seen = new Set();
-    for (let i = 0; i < data.length; i += 4) seen.add((data[i] << 16) | (data[i + 1] << 8) | data[i + 2]);
-    return seen.size;
-  }, testid);
-}
-
-/** The page coordinates of the world's floor point (x, y) on the map canvas. */
-async function mapPoint(page, x, y) {
-  await page.getByTestId('world-map').scrollIntoViewIfNeeded();
-  const [cx, cy] = await page.evaluate(([wx, wy]) => window.siamsWorld.toCanvas(wx, wy), [x, y]);
-  const map = page.getByTestId('world-map');
-  const box = await map.boundingBox();
-  const size = await map.evaluate((c) => [c.width, c.height]);
-  return [box.x + (cx / size[0]) * box.width, box.y + (cy / size[1]) * box.height];
-}
-
-/** Drags the detectable area of `proposition` from its centre to the floor point `to`. */
-async function dragArea(page, proposition, to) {
-  const area = await page.evaluate(
-    (p) => window.siamsWorld.state().areas.find((a) => a.proposition === p),
-    proposition,
-  );
-  const [fx, fy] = await mapPoint(page, area.centre[0], area.centre[1]);
-  const [tx, ty] = await mapPoint(page, to[0], to[1]);
-  await page.mouse.move(fx, fy);
-  await page.mouse.down();
-  await page.mouse.move((fx + tx) / 2, (fy + ty) / 2, { steps: 4 });
-  await page.mouse.move(tx, ty, { steps: 4 });
-  await page.mouse.up();
 }
 
 /** Presses the fixture's keys on the focused map; returns the world's status afterwards. */

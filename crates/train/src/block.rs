@@ -3,6 +3,7 @@
 
 use std::future::Future;
 use std::pin::pin;
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::Arc;
 #[cfg(not(target_arch = "wasm32"))]
 use std::task::Wake;

@@ -39,7 +39,8 @@ const STEPS: &[Step] = &[
     Step {
         name: "clippy (wasm32, the page's crates)",
         action: Action::Cargo(concat!(
-            "clippy -p siams-ltl -p siams-spec -p siams-render -p siams-env -p siams-web",
+            "clippy -p siams-ltl -p siams-spec -p siams-render -p siams-env -p siams-policy",
+            " -p siams-train -p siams-web --features siams-web/webgpu",
             " --target wasm32-unknown-unknown",
             " -- -D warnings"
         )),

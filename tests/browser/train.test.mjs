@@ -1,0 +1,163 @@
+// Playwright tests of the training panel (web/train.js, the worker web/train-worker.js over
+// crates/web's Training API): training produces metric updates and growing charts, pausing
+// stops them, a saved checkpoint loads (a corrupt one is refused and the run stays), the world
+// view's policy acts while an area is dragged — on the CPU fallback and on WebGPU.
+
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { after, before, test } from 'node:test';
+
+import { SHOW_MS, colours, dragArea, launch, openPage, setTask } from './harness.mjs';
+
+/** How long the first updates may take (ms): SwiftShader WebGPU compiles every kernel. */
+const TRAIN_MS = 180_000;
+
+/** A run small enough for a headless browser: 4 × 32 steps an update, a test every 2. */
+const SMALL = {
+  'train-envs': 4,
+  'train-steps': 32,
+  'train-minibatch': 64,
+  'train-epochs': 2,
+  'train-test-every': 2,
+  'train-test-episodes': 2,
+};
+
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+async function fillForm(page, fields) {
+  for (const [id, value] of Object.entries(fields)) await page.getByTestId(id).fill(String(value));
+}
+
+const trainState = (page) => page.evaluate(() => window.siamsTrain.state());
+
+/** Waits until `predicate(window.siamsTrain.state())` holds. */
+async function waitTrain(page, predicate, arg, timeout = TRAIN_MS) {
+  await page.waitForFunction(
+    ([body, a]) => new Function('s', 'a', `return (${body})(s, a)`)(window.siamsTrain.state(), a),
+    [predicate.toString(), arg],
+    { timeout },
+  );
+}
+
+/** A digest of a 2D canvas's pixels. */
+function canvasDigest(page, testid) {
+  return page.evaluate((id) => {
+    const c = document.querySelector(`[data-testid="${id}"]`);
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < d.length; i += 1) h = (h * 31 + d[i]) >>> 0;
+    return h;
+  }, testid);
+}
+
+/** Clicks Save and returns the downloaded checkpoint's path. */
+async function saveCheckpoint(page) {
+  const [download] = await Promise.all([
+    page.waitForEvent('download', { timeout: TRAIN_MS }),
+    page.getByTestId('train-save').click(),
+  ]);
+  const path = await download.path();
+  assert.equal(readFileSync(path).subarray(0, 8).toString('latin1'), 'SIAMSCKP');
+  return path;
+}
+
+test('CPU fallback: training updates the charts, pauses, saves and loads, and drives the world', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_left');
+  await fillForm(page, SMALL);
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.points >= 1);
+  const firstChart = await canvasDigest(page, 'train-chart-return');
+  const first = await trainState(page);
+  assert.equal(first.backend.kind, 'cpu');
+  assert.match(await page.getByTestId('train-backend-label').textContent(), /CPU/);
+  // Without --enable-unsafe-webgpu there is no adapter: the reason is shown.
+  assert.match(await page.getByTestId('train-backend-reason').textContent(), /WebGPU/);
+  await waitTrain(page, (s) => s.points >= 4 && s.tests >= 1);
+  assert.notEqual(await canvasDigest(page, 'train-chart-return'), firstChart, 'the chart grows');
+  assert.ok((await colours(page, 'train-heatmap')) > 2, 'a test column is drawn');
+  assert.ok(Number(await page.getByTestId('train-updates').textContent()) >= 4);
+  assert.equal(await page.getByTestId('train-level').textContent(), '1 of 4');
+
+  // Pause: no update arrives afterwards.
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  const paused = await trainState(page);
+  await page.waitForTimeout(1500);
+  assert.equal((await trainState(page)).updatesSeen, paused.updatesSeen);
+  assert.match(await page.getByTestId('train-status').textContent(), /paused/);
+
+  // The world view has the latest policy; it keeps acting while an area is dragged.
+  await page.getByTestId('world-policy').filter({ hasText: 'siams on features' }).waitFor({ timeout: SHOW_MS });
+  await page.getByTestId('world-policy-run').click();
+  await page.waitForFunction(() => window.siamsWorld.state().steps >= 3, null, { timeout: SHOW_MS });
+  await dragArea(page, 'check_letter_left', [2.5, 6]);
+  const afterDrag = await page.evaluate(() => window.siamsWorld.state());
+  await page.waitForFunction(
+    (n) => window.siamsWorld.state().steps > n || window.siamsWorld.state().done,
+    afterDrag.steps,
+    { timeout: SHOW_MS },
+  );
+  assert.ok(await page.evaluate(() => window.siamsWorld.policyRunning()));
+  await page.getByTestId('world-policy-run').click();
+
+  // Save, reset, load: the run comes back with its updates and its tests.
+  const path = await saveCheckpoint(page);
+  await page.getByTestId('train-reset').click();
+  assert.equal((await trainState(page)).updates, 0);
+  await page.getByTestId('train-load').setInputFiles(path);
+  await waitTrain(page, (s, n) => s.updates === n, paused.updates, 60_000);
+  const loaded = await trainState(page);
+  assert.equal(loaded.tests, paused.tests);
+  assert.equal(loaded.config.ppo.envs, 4);
+  assert.equal(await page.getByTestId('train-envs').inputValue(), '4');
+
+  // A file that is not a checkpoint is refused, and the loaded run stays.
+  await page.getByTestId('train-load').setInputFiles({
+    name: 'notes.bin',
+    mimeType: 'application/octet-stream',
+    buffer: Buffer.from('these are not the weights you are looking for'),
+  });
+  const error = page.getByTestId('train-error');
+  await error.filter({ hasText: 'notes.bin did not load' }).waitFor({ timeout: 60_000 });
+  assert.match(await error.textContent(), /checkpoint/);
+  assert.equal((await trainState(page)).updates, paused.updates);
+
+  // Resuming continues from the loaded update.
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s, n) => s.updates > n, paused.updates);
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('WebGPU: with an adapter the worker trains on burn\'s WebGPU backend and saves', async () => {
+  const gpu = await launch({ webgpu: true });
+  try {
+    const { page, errors } = await openPage(gpu);
+    await fillForm(page, { ...SMALL, 'train-envs': 2, 'train-steps': 16, 'train-minibatch': 32, 'train-epochs': 1, 'train-test-every': 0 });
+    await page.getByTestId('train-start').click();
+    await waitTrain(page, (s) => s.points >= 2);
+    const s = await trainState(page);
+    assert.equal(s.backend.kind, 'webgpu', JSON.stringify(s.backend));
+    assert.match(await page.getByTestId('train-backend-label').textContent(), /^WebGPU/);
+    assert.ok(Number.isFinite(s.last.policy_loss));
+    await page.getByTestId('train-pause').click();
+    await waitTrain(page, (st) => !st.running);
+    // The checkpoint's reads are asynchronous, so a WebGPU run saves too.
+    await saveCheckpoint(page);
+    assert.deepEqual(errors, []);
+    await page.close();
+  } finally {
+    await gpu.close();
+  }
+});

@@ -1,0 +1,139 @@
+// The training worker: runs the wasm `Training` API (crates/web/src/worker.rs) off the page's
+// main thread, so training never blocks drawing or dragging.
+//
+// Messages in:  {type: 'create', config, backend} | {type: 'resume', bytes, backend}
+//               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
+// Messages out: {type: 'ready', info, heatmap} | {type: 'running'} | {type: 'paused', info}
+//               | {type: 'update', metrics, done, info, heatmap} | {type: 'policy', bytes}
+//               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
+//
+// The page builds with stable file names (Trunk.toml: filehash = false), so the worker imports
+// the same wasm module as the page.
+
+import init, { Training } from '../siams-web.js';
+
+/** Every this many updates (and after every test) the world view gets the latest policy. */
+const POLICY_EVERY = 5;
+
+// A Rust panic in the worker reaches the page's banner through a message.
+self.siamsReportPanic = (message) => self.postMessage({ type: 'panic', message });
+
+const started = init({ module_or_path: new URL('../siams-web_bg.wasm', import.meta.url) });
+let training = null;
+let running = false;
+let saveAfterStep = false;
+let budgetAfterStep = null;
+
+function post(message, transfer = []) {
+  self.postMessage(message, transfer);
+}
+
+function fail(message) {
+  post({ type: 'error', message });
+}
+
+/** The checkpoint's bytes, or null after posting the error. */
+async function checkpointBytes() {
+  const bytes = await training.checkpoint();
+  if (bytes instanceof Uint8Array) return bytes;
+  fail(bytes.error.message);
+  return null;
+}
+
+async function sendPolicy() {
+  const bytes = await checkpointBytes();
+  if (bytes) post({ type: 'policy', bytes }, [bytes.buffer]);
+}
+
+async function save() {
+  const bytes = await checkpointBytes();
+  if (bytes) post({ type: 'checkpoint', bytes }, [bytes.buffer]);
+}
+
+/** Takes a `{ok, training, info, heatmap}` result as the worker's run. */
+async function adopt(result) {
+  if (!result.ok) {
+    fail(result.error.message);
+    return;
+  }
+  if (training) training.free();
+  training = result.training;
+  post({ type: 'ready', info: result.info, heatmap: result.heatmap });
+  await sendPolicy();
+}
+
+function setBudget(total) {
+  const r = training.set_total_steps(total);
+  if (r.ok) post({ type: 'ready', info: r.info, heatmap: r.heatmap });
+  else fail(r.error.message);
+}
+
+async function run() {
+  post({ type: 'running' });
+  let info = null;
+  while (running) {
+    const r = await training.step();
+    if (!r.ok) {
+      fail(r.error.message);
+      break;
+    }
+    info = r.info;
+    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, heatmap: r.heatmap });
+    if (r.metrics.tests || r.metrics.update % POLICY_EVERY === 0) await sendPolicy();
+    if (saveAfterStep) {
+      saveAfterStep = false;
+      await save();
+    }
+    if (budgetAfterStep !== null) {
+      setBudget(budgetAfterStep);
+      budgetAfterStep = null;
+      continue;
+    }
+    if (r.done) break;
+    // Let 'pause' and 'save' messages in between updates.
+    await new Promise((resolve) => setTimeout(resolve, 0));
+  }
+  running = false;
+  await sendPolicy();
+  post({ type: 'paused', info });
+}
+
+async function handle(message) {
+  await started;
+  switch (message.type) {
+    case 'create':
+      return adopt(await Training.create(JSON.stringify(message.config), message.backend));
+    case 'resume':
+      return adopt(await Training.resume(message.bytes, message.backend));
+    case 'run':
+      if (!training) return fail('there is no run to start');
+      if (!running) {
+        running = true;
+        run().catch((e) => {
+          running = false;
+          fail(String(e?.message ?? e));
+          post({ type: 'paused', info: null });
+        });
+      }
+      return undefined;
+    case 'pause':
+      running = false;
+      return undefined;
+    case 'save':
+      if (!training) return fail('there is no run to save');
+      if (running) saveAfterStep = true;
+      else await save();
+      return undefined;
+    case 'budget':
+      if (!training) return undefined;
+      if (running) budgetAfterStep = message.total;
+      else setBudget(message.total);
+      return undefined;
+    default:
+      return fail(`the worker does not know the message ${message.type}`);
+  }
+}
+
+self.onmessage = (event) => {
+  handle(event.data).catch((e) => fail(String(e?.message ?? e)));
+};

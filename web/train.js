@@ -1,0 +1,331 @@
+// The training panel: builds a TrainConfig from the form, runs it in the training worker
+// (train-worker.js), draws the live charts and the curriculum heatmap, saves and loads
+// checkpoint files, and hands each new policy to the world view as a `siams-policy` event
+// (detail: the checkpoint's bytes).
+
+import { drawHeatmap, drawLines, heatmapCell } from './chart.js';
+import { guard } from './guard.js';
+
+const $ = (id) => document.getElementById(id);
+
+const WORLD_OF = { nav1: 'nav', nav2: 'nav', arm: 'arm' };
+
+/** The form's numeric fields: id → [path in the TrainConfig, parse]. */
+const NUMBERS = {
+  'train-seed': [['seed'], parseInt],
+  'train-envs': [['ppo', 'envs'], parseInt],
+  'train-steps': [['ppo', 'steps'], parseInt],
+  'train-lr': [['ppo', 'lr'], parseFloat],
+  'train-epochs': [['ppo', 'epochs'], parseInt],
+  'train-minibatch': [['ppo', 'minibatch_size'], parseInt],
+  'train-entropy': [['ppo', 'entropy_coef'], parseFloat],
+  'train-test-every': [['test', 'every_updates'], parseInt],
+  'train-test-episodes': [['test', 'episodes_per_task'], parseInt],
+  'train-total': [['total_steps'], parseInt],
+};
+
+/** The TrainConfig the form describes; throws a message naming a field that is not a number. */
+export function configFromForm() {
+  const scenario = $('train-scenario').value;
+  const config = {
+    env: WORLD_OF[scenario],
+    scenario,
+    method: $('train-method').value,
+    curriculum: $('train-curriculum').value,
+    obs: $('train-obs').value,
+    ppo: {},
+    test: {},
+  };
+  for (const [id, [path, parse]] of Object.entries(NUMBERS)) {
+    const input = $(id);
+    const value = parse(input.value);
+    if (!Number.isFinite(value) || value < 0) {
+      const name = input.labels?.[0]?.textContent ?? id;
+      throw new Error(`${name}: "${input.value}" is not a non-negative number`);
+    }
+    let at = config;
+    for (const key of path.slice(0, -1)) at = at[key];
+    at[path[path.length - 1]] = value;
+  }
+  return config;
+}
+
+/** Puts a run's configuration back into the form (after loading a checkpoint). */
+function formFromConfig(config) {
+  $('train-scenario').value = config.scenario;
+  $('train-method').value = config.method;
+  $('train-curriculum').value = config.curriculum;
+  $('train-obs').value = config.obs;
+  for (const [id, [path]] of Object.entries(NUMBERS)) {
+    let at = config;
+    for (const key of path) at = at?.[key];
+    if (at !== undefined) $(id).value = String(at);
+  }
+}
+
+export function startTraining() {
+  let worker = null;
+  let info = null; // the run's SessionInfo
+  let heatmap = { tasks: [], tests: [] };
+  let running = false;
+  let history = []; // one entry per update: {update, env_steps, success, test, ret, sps}
+  let updatesSeen = 0;
+  let pendingSave = false;
+
+  function showError(message) {
+    const box = $('train-error');
+    box.textContent = message ?? '';
+    box.hidden = !message;
+  }
+
+  function setStatus(text) {
+    $('train-status').textContent = text;
+  }
+
+  function renderButtons() {
+    const have = info !== null;
+    $('train-start').disabled = running;
+    $('train-start').textContent = have ? 'Resume' : 'Start';
+    $('train-pause').disabled = !running;
+    $('train-reset').disabled = !have && !worker;
+    $('train-save').disabled = !have;
+    for (const el of document.querySelectorAll('#train-form select, #train-form input')) {
+      // A run's configuration is fixed; the step budget can be raised.
+      el.disabled = have && el.id !== 'train-total';
+    }
+  }
+
+  function renderFacts() {
+    const last = history[history.length - 1];
+    $('train-updates').textContent = String(info?.updates ?? 0);
+    $('train-env-steps').textContent = (info?.env_steps ?? 0).toLocaleString('en');
+    $('train-level').textContent = info ? `${info.level} of ${info.max_level}` : '–';
+    const test = last?.testMean ?? null;
+    $('train-test-success').textContent = test === null ? '–' : test.toFixed(3);
+    $('train-sps').textContent = last ? Math.round(last.sps).toLocaleString('en') : '–';
+    if (info) {
+      $('train-backend-label').textContent = info.backend.label;
+      $('train-backend-label').dataset.kind = info.backend.kind;
+      $('train-backend-reason').textContent = info.backend.fallback_reason
+        ? `(${info.backend.fallback_reason})`
+        : '';
+    }
+    const m = last?.metrics;
+    $('train-losses').textContent = m
+      ? `policy ${m.policy_loss.toFixed(4)} · value ${m.value_loss.toFixed(4)} · entropy ${m.entropy.toFixed(3)} · KL ${m.approx_kl.toFixed(4)} · clip ${m.clip_frac.toFixed(3)} · EV ${m.explained_variance === null ? '–' : m.explained_variance.toFixed(3)}`
+      : '–';
+  }
+
+  function renderCharts() {
+    const pts = (key) => history.filter((h) => h[key] !== null).map((h) => [h.update, h[key]]);
+    drawLines($('train-chart-success'), [
+      { points: pts('success'), colour: '#2f6fdb' },
+      { points: pts('test'), colour: '#d9480f', dots: true },
+    ], { yRange: [0, 1] });
+    drawLines($('train-chart-return'), [{ points: pts('ret'), colour: '#2b8a3e' }]);
+    drawLines($('train-chart-sps'), [{ points: pts('sps'), colour: '#7048e8' }]);
+    drawHeatmap($('train-heatmap'), heatmap);
+  }
+
+  function render() {
+    renderButtons();
+    renderFacts();
+    renderCharts();
+  }
+
+  function download(bytes) {
+    const blob = new Blob([bytes], { type: 'application/octet-stream' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    const c = info?.config;
+    a.download = c ? `siams-${c.scenario}-${c.method}-${c.obs}-update${info.updates}.bin` : 'siams.bin';
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+  }
+
+  function onMessage(m) {
+    switch (m.type) {
+      case 'ready':
+        info = m.info;
+        heatmap = m.heatmap;
+        setStatus(running ? 'training' : `ready (${info.updates} updates)`);
+        break;
+      case 'running':
+        running = true;
+        setStatus('training');
+        break;
+      case 'update': {
+        info = m.info;
+        heatmap = m.heatmap;
+        updatesSeen += 1;
+        const metrics = m.metrics;
+        const tested = metrics.tests ? metrics.test_success : null;
+        history.push({
+          update: metrics.update,
+          success: metrics.episode_success,
+          ret: metrics.episode_return,
+          sps: metrics.sps,
+          test: tested,
+          testMean: metrics.test_success,
+          metrics,
+        });
+        if (m.done) setStatus(`done: the step budget of ${info.config.total_steps} is reached`);
+        break;
+      }
+      case 'paused':
+        running = false;
+        if (m.info) info = m.info;
+        if (!$('train-status').textContent.startsWith('done')) setStatus(`paused (${info?.updates ?? 0} updates)`);
+        break;
+      case 'policy':
+        dispatchEvent(new CustomEvent('siams-policy', { detail: m.bytes }));
+        break;
+      case 'checkpoint':
+        if (pendingSave) {
+          pendingSave = false;
+          download(m.bytes);
+          setStatus(running ? 'training (checkpoint saved)' : `saved (${info?.updates ?? 0} updates)`);
+        }
+        break;
+      case 'panic':
+        running = false;
+        window.siamsReportPanic?.(m.message);
+        break;
+      case 'error':
+        showError(m.message);
+        break;
+      default:
+        break;
+    }
+    render();
+  }
+
+  /** A new worker; its messages go to `handler` until it is adopted. */
+  function newWorker(handler) {
+    const w = new Worker(new URL('./train-worker.js', import.meta.url), { type: 'module' });
+    w.onmessage = (event) => guard(() => handler(event.data));
+    w.onerror = (event) => guard(() => {
+      if (w !== worker) return;
+      running = false;
+      showError(`the training worker failed: ${event.message ?? 'unknown error'}`);
+      render();
+    });
+    return w;
+  }
+
+  function spawn() {
+    if (!worker) worker = newWorker(onMessage);
+    return worker;
+  }
+
+  function reset() {
+    if (worker) worker.terminate();
+    worker = null;
+    info = null;
+    heatmap = { tasks: [], tests: [] };
+    running = false;
+    history = [];
+    pendingSave = false;
+    showError(null);
+    setStatus('idle');
+    $('train-backend-label').textContent = 'not started';
+    $('train-backend-reason').textContent = '';
+    render();
+  }
+
+  $('train-start').addEventListener('click', () => guard(() => {
+    showError(null);
+    const w = spawn();
+    if (!info) {
+      let config;
+      try {
+        config = configFromForm();
+      } catch (e) {
+        showError(e.message);
+        return;
+      }
+      setStatus('starting…');
+      w.postMessage({ type: 'create', config, backend: $('train-backend').value });
+    } else {
+      const total = parseInt($('train-total').value, 10);
+      if (Number.isFinite(total) && total !== info.config.total_steps) {
+        w.postMessage({ type: 'budget', total });
+      }
+    }
+    w.postMessage({ type: 'run' });
+    running = true;
+    render();
+  }));
+  $('train-pause').addEventListener('click', () => guard(() => {
+    if (worker) worker.postMessage({ type: 'pause' });
+    setStatus('pausing after this update…');
+  }));
+  $('train-reset').addEventListener('click', () => guard(reset));
+  $('train-save').addEventListener('click', () => guard(() => {
+    if (!worker) return;
+    pendingSave = true;
+    setStatus(running ? 'saving after this update…' : 'saving…');
+    worker.postMessage({ type: 'save' });
+  }));
+  $('train-load').addEventListener('change', (event) => guard(() => {
+    const file = event.target.files?.[0];
+    event.target.value = '';
+    if (!file) return;
+    file.arrayBuffer().then(
+      (buffer) => guard(() => load(file.name, new Uint8Array(buffer))),
+      (e) => showError(`${file.name} could not be read: ${e.message}`),
+    );
+  }));
+
+  function load(name, bytes) {
+    showError(null);
+    const before = $('train-status').textContent;
+    setStatus(`loading ${name}…`);
+    // The file loads in a worker of its own: the current run is replaced only once the file
+    // has read as a checkpoint, and stays as it was when it does not.
+    const candidate = newWorker((m) => {
+      if (m.type === 'ready') {
+        reset();
+        worker = candidate;
+        worker.onmessage = (e) => guard(() => onMessage(e.data));
+        formFromConfig(m.info.config);
+        onMessage(m);
+      } else if (m.type === 'error') {
+        candidate.terminate();
+        showError(`${name} did not load: ${m.message}`);
+        setStatus(before);
+      }
+    });
+    candidate.postMessage({ type: 'resume', bytes, backend: $('train-backend').value }, [bytes.buffer]);
+  }
+  $('train-heatmap').addEventListener('mousemove', (event) => {
+    const canvas = event.currentTarget;
+    const r = canvas.getBoundingClientRect();
+    const x = ((event.clientX - r.left) / r.width) * canvas.width;
+    const y = ((event.clientY - r.top) / r.height) * canvas.height;
+    const cell = heatmapCell(canvas, heatmap, x, y);
+    $('train-heat-hover').textContent = cell
+      ? `${cell.task} (level ${cell.level}), test at update ${cell.test.update}: ${cell.success === null ? 'not tested' : cell.success.toFixed(2)}`
+      : '';
+  });
+
+  // For the browser tests and the curious.
+  window.siamsTrain = {
+    state: () => ({
+      running,
+      updates: info?.updates ?? 0,
+      updatesSeen,
+      points: history.length,
+      backend: info?.backend ?? null,
+      level: info?.level ?? null,
+      tests: heatmap.tests.length,
+      config: info?.config ?? null,
+      last: history[history.length - 1]?.metrics ?? null,
+    }),
+  };
+
+  $('train-start').disabled = false;
+  render();
+}
