@@ -134,6 +134,9 @@ async function handle(message) {
   }
 }
 
+// Messages are handled one after another ('run' right after 'create' must find the run); the
+// training loop itself runs beside the queue, so 'pause' and 'save' reach it.
+let queue = Promise.resolve();
 self.onmessage = (event) => {
-  handle(event.data).catch((e) => fail(String(e?.message ?? e)));
+  queue = queue.then(() => handle(event.data)).catch((e) => fail(String(e?.message ?? e)));
 };

@@ -75,9 +75,28 @@ fn report_panic(message: &str) {
     }
 }
 
-/// Runs when the module is instantiated: installs the panic hook.
+#[cfg(target_family = "wasm")]
+unsafe extern "C" {
+    /// The static constructors (the `inventory` registrations of burn's GPU runtime), which
+    /// wasm-ld synthesises.
+    fn __wasm_call_ctors();
+}
+
+/// Runs when the module is instantiated: runs the static constructors once and installs the
+/// panic hook.
+///
+/// Calling `__wasm_call_ctors` here matters for speed: a module whose exports never call it is
+/// linked "command-style", and wasm-ld then wraps *every* export (each JS → wasm call, down to
+/// wasm-bindgen's own table helpers) in a call of all the constructors — with burn's WebGPU
+/// backend in the build that made a formula analysis take seconds.
 #[wasm_bindgen(start)]
 pub fn start() {
+    // SAFETY: the constructors are wasm-ld's, run once at instantiation before any other call
+    // into the module; the registrations they make are idempotent.
+    #[cfg(target_family = "wasm")]
+    unsafe {
+        __wasm_call_ctors();
+    }
     std::panic::set_hook(Box::new(|info| report_panic(&info.to_string())));
 }
 

@@ -74,6 +74,9 @@ pub struct Training {
 /// Why a call found the session busy.
 const BUSY: &str = "the trainer is busy with another call";
 
+// A step holds the session's borrow across its awaits on purpose: the worker awaits one call
+// at a time, and a call that finds the session borrowed returns BUSY instead of waiting.
+#[allow(clippy::await_holding_refcell_ref)]
 #[wasm_bindgen]
 impl Training {
     /// A new run: `config` is a `TrainConfig` as JSON, `backend` is `auto`, `webgpu` or
