@@ -334,7 +334,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_features_policy_and_refuses_other_world
         let a = now_or_never(agent.act(&mut env))
             .expect("flex reads never wait")
             .unwrap();
-        actions.push(a.clone());
+        actions.push(a);
         let step = siams_env::Env::step(&mut env, &a).unwrap();
         if step.terminated || step.truncated {
             break;
