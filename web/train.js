@@ -68,7 +68,8 @@ export function startTraining() {
   let info = null; // the run's SessionInfo
   let heatmap = { tasks: [], tests: [] };
   let running = false;
-  let history = []; // one entry per update: {update, env_steps, success, test, ret, sps}
+  let history = []; // one entry per update: {update, success, ret, sps, test, testMean}
+  let lastMetrics = null; // the latest update's UpdateMetrics
   let updatesSeen = 0;
   let pendingSave = false;
 
@@ -110,7 +111,7 @@ export function startTraining() {
         ? `(${info.backend.fallback_reason})`
         : '';
     }
-    const m = last?.metrics;
+    const m = lastMetrics;
     $('train-losses').textContent = m
       ? `policy ${m.policy_loss.toFixed(4)} · value ${m.value_loss.toFixed(4)} · entropy ${m.entropy.toFixed(3)} · KL ${m.approx_kl.toFixed(4)} · clip ${m.clip_frac.toFixed(3)} · EV ${m.explained_variance === null ? '–' : m.explained_variance.toFixed(3)}`
       : '–';
@@ -169,8 +170,8 @@ export function startTraining() {
           sps: metrics.sps,
           test: tested,
           testMean: metrics.test_success,
-          metrics,
         });
+        lastMetrics = metrics;
         if (m.done) setStatus(`done: the step budget of ${info.config.total_steps} is reached`);
         break;
       }
@@ -227,6 +228,7 @@ export function startTraining() {
     heatmap = { tasks: [], tests: [] };
     running = false;
     history = [];
+    lastMetrics = null;
     pendingSave = false;
     showError(null);
     setStatus('idle');
@@ -322,7 +324,7 @@ export function startTraining() {
       level: info?.level ?? null,
       tests: heatmap.tests.length,
       config: info?.config ?? null,
-      last: history[history.length - 1]?.metrics ?? null,
+      last: lastMetrics,
     }),
   };
 

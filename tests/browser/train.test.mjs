@@ -120,6 +120,8 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   assert.equal(loaded.config.ppo.envs, 4);
   assert.equal(await page.getByTestId('train-envs').inputValue(), '4');
 
+  assert.equal(await page.getByTestId('train-error').isVisible(), false);
+
   // A file that is not a checkpoint is refused, and the loaded run stays.
   await page.getByTestId('train-load').setInputFiles({
     name: 'notes.bin',
@@ -155,6 +157,7 @@ test('WebGPU: with an adapter the worker trains on burn\'s WebGPU backend and sa
     await waitTrain(page, (st) => !st.running);
     // The checkpoint's reads are asynchronous, so a WebGPU run saves too.
     await saveCheckpoint(page);
+    assert.equal(await page.getByTestId('train-error').isVisible(), false);
     assert.deepEqual(errors, []);
     await page.close();
   } finally {

@@ -301,8 +301,8 @@ mod tests {
         assert_eq!(adam.time(), 5);
     }
 
-    #[test]
-    fn the_state_round_trips_and_a_resumed_step_matches() {
+    /// A 2 → 2 layer after one Adam step, with its input, the optimizer and its state bytes.
+    fn after_one_step() -> (Device, Linear, Tensor<2>, Adam, Vec<u8>) {
         let device = Device::flex().autodiff();
         device.seed(3);
         let layer = LinearConfig::new(2, 2).init(&device);
@@ -311,6 +311,12 @@ mod tests {
         let g = grads(&layer, &x);
         let layer = adam.step(0.1, layer, g);
         let bytes = crate::block_on(adam.state()).unwrap();
+        (device, layer, x, adam, bytes)
+    }
+
+    #[test]
+    fn the_state_round_trips_and_a_resumed_step_matches() {
+        let (device, layer, x, mut adam, bytes) = after_one_step();
         let mut loaded = Adam::load(1e-8, &bytes, &layer, &device).unwrap();
         assert_eq!(crate::block_on(loaded.state()).unwrap(), bytes);
         let g = grads(&layer, &x);
@@ -322,13 +328,7 @@ mod tests {
 
     #[test]
     fn bad_state_bytes_are_errors() {
-        let device = Device::flex().autodiff();
-        let layer = LinearConfig::new(2, 2).init(&device);
-        let x = Tensor::<2>::from_data([[1.0, -2.0]], &device);
-        let mut adam = Adam::new(1e-8);
-        let g = grads(&layer, &x);
-        let layer = adam.step(0.1, layer, g);
-        let bytes = crate::block_on(adam.state()).unwrap();
+        let (device, layer, _, _, bytes) = after_one_step();
         let short = Adam::load(1e-8, &bytes[..bytes.len() - 3], &layer, &device);
         assert!(matches!(short, Err(TrainError::Corrupted(m)) if m.contains("ends early")));
         let other = LinearConfig::new(2, 3).init(&device);
