@@ -101,6 +101,32 @@ fn uv_gradients(q: &Quad) -> Option<(Vec3, Vec3)> {
     Some((gu, gt))
 }
 
+/// How quad `q` (normal `n`) is painted: its flat colour shaded, or its texture with the
+/// `(u/W, v/W, 1/W)` that `coords` derives from the texture gradients `(gu, gt)` (see
+/// [`uv_gradients`]). `None` when the texture is missing or the quad degenerate: skip it.
+fn paint_of<'s>(
+    scene: &'s Scene,
+    q: &Quad,
+    n: Vec3,
+    coords: impl FnOnce(Vec3, Vec3) -> (Lin, Lin, Lin),
+) -> Option<Paint<'s>> {
+    Some(match q.surface {
+        Surface::Flat(c) => Paint::Flat(shade(c, n)),
+        Surface::Textured(id) => {
+            let texture = scene.texture(id)?;
+            let (gu, gt) = uv_gradients(q)?;
+            let (uw, vw, iw) = coords(gu, gt);
+            Paint::Textured {
+                texture,
+                shade: shade_fixed(n),
+                uw,
+                vw,
+                iw,
+            }
+        }
+    })
+}
+
 #[derive(Clone, Copy)]
 struct Edge {
     /// x of the edge line at the row centre is `x0 + slope · (yc − y0)`.
@@ -217,42 +243,28 @@ impl Rasterizer {
                 x: dot(n, ray_x) / dd,
                 y: dot(n, ray_y) / dd,
             };
-            let paint = match q.surface {
-                Surface::Flat(c) => Paint::Flat(shade(c, n)),
-                Surface::Textured(id) => {
-                    let Some(texture) = scene.texture(id) else {
-                        continue;
-                    };
-                    let Some((gu, gt)) = uv_gradients(q) else {
-                        continue;
-                    };
-                    let rel = eye - q.corners[0];
-                    // u/W = u(eye)·(1/W) + gu·ray, likewise for v = 1 − gt·(p − c0).
-                    let uw = inv_w.scaled_plus(
-                        dot(gu, rel),
-                        Lin {
-                            c: dot(gu, ray0),
-                            x: dot(gu, ray_x),
-                            y: dot(gu, ray_y),
-                        },
-                    );
-                    let vw = inv_w.scaled_plus(
-                        1.0 - dot(gt, rel),
-                        Lin {
-                            c: -dot(gt, ray0),
-                            x: -dot(gt, ray_x),
-                            y: -dot(gt, ray_y),
-                        },
-                    );
-                    Paint::Textured {
-                        texture,
-                        shade: shade_fixed(n),
-                        uw,
-                        vw,
-                        iw: inv_w,
-                    }
-                }
-            };
+            let paint = paint_of(scene, q, n, |gu, gt| {
+                let rel = eye - q.corners[0];
+                // u/W = u(eye)·(1/W) + gu·ray, likewise for v = 1 − gt·(p − c0).
+                let uw = inv_w.scaled_plus(
+                    dot(gu, rel),
+                    Lin {
+                        c: dot(gu, ray0),
+                        x: dot(gu, ray_x),
+                        y: dot(gu, ray_y),
+                    },
+                );
+                let vw = inv_w.scaled_plus(
+                    1.0 - dot(gt, rel),
+                    Lin {
+                        c: -dot(gt, ray0),
+                        x: -dot(gt, ray_x),
+                        y: -dot(gt, ray_y),
+                    },
+                );
+                (uw, vw, inv_w)
+            });
+            let Some(paint) = paint else { continue };
             let mut poly = [[0.0f32; 3]; MAX_VERTS];
             for (v, c) in poly.iter_mut().zip(q.corners) {
                 let rel = c - eye;
@@ -313,36 +325,22 @@ impl Rasterizer {
                 x: -(n.x * k) / n.z,
                 y: (n.y * k) / n.z,
             };
-            let paint = match q.surface {
-                Surface::Flat(c) => Paint::Flat(shade(c, n)),
-                Surface::Textured(id) => {
-                    let Some(texture) = scene.texture(id) else {
-                        continue;
-                    };
-                    let Some((gu, gt)) = uv_gradients(q) else {
-                        continue;
-                    };
-                    // g·(p − c0) with p = (x0 + kX, y0 − kY, z(X, Y)).
-                    let lin = |g: Vec3| Lin {
-                        c: g.x * (x0 - c0.x) + g.y * (y0 - c0.y) + g.z * (z.c - c0.z),
-                        x: g.x * k + g.z * z.x,
-                        y: -(g.y * k) + g.z * z.y,
-                    };
-                    let su = lin(gu);
-                    let st = lin(gt);
-                    Paint::Textured {
-                        texture,
-                        shade: shade_fixed(n),
-                        uw: su,
-                        vw: Lin {
-                            c: 1.0 - st.c,
-                            x: -st.x,
-                            y: -st.y,
-                        },
-                        iw: one,
-                    }
-                }
-            };
+            let paint = paint_of(scene, q, n, |gu, gt| {
+                // g·(p − c0) with p = (x0 + kX, y0 − kY, z(X, Y)).
+                let lin = |g: Vec3| Lin {
+                    c: g.x * (x0 - c0.x) + g.y * (y0 - c0.y) + g.z * (z.c - c0.z),
+                    x: g.x * k + g.z * z.x,
+                    y: -(g.y * k) + g.z * z.y,
+                };
+                let st = lin(gt);
+                let vw = Lin {
+                    c: 1.0 - st.c,
+                    x: -st.x,
+                    y: -st.y,
+                };
+                (lin(gu), vw, one)
+            });
+            let Some(paint) = paint else { continue };
             let mut poly = [[0.0f32; 3]; MAX_VERTS];
             for (v, c) in poly.iter_mut().zip(q.corners) {
                 let p = m.to_image(c.truncate());
