@@ -271,6 +271,7 @@ export function startTraining() {
     setStatus(running ? 'saving after this update…' : 'saving…');
     worker.postMessage({ type: 'save' });
   }));
+  $('train-load-button').addEventListener('click', () => $('train-load').click());
   $('train-load').addEventListener('change', (event) => guard(() => {
     const file = event.target.files?.[0];
     event.target.value = '';

@@ -113,7 +113,11 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   const path = await saveCheckpoint(page);
   await page.getByTestId('train-reset').click();
   assert.equal((await trainState(page)).updates, 0);
-  await page.getByTestId('train-load').setInputFiles(path);
+  const [chooser] = await Promise.all([
+    page.waitForEvent('filechooser'),
+    page.getByTestId('train-load-button').click(),
+  ]);
+  await chooser.setFiles(path);
   await waitTrain(page, (s, n) => s.updates === n, paused.updates, 60_000);
   const loaded = await trainState(page);
   assert.equal(loaded.tests, paused.tests);
