@@ -2,8 +2,11 @@
 //!
 //! It owns what the page calls: formula analysis for the LTL playground ([`analyze`]: canonical
 //! form, prefix form, co-safety verdict, size, propositions and a capped display tree), the
-//! progression playground ([`Session`], wrapped for JS as [`Playground`]), and the panic hook
-//! that shows a Rust panic in the page's error banner instead of losing it.
+//! progression playground ([`Session`], wrapped for JS as [`Playground`]), the world view
+//! ([`WorldSession`], wrapped as [`WorldView`], which a trained policy can drive), the training
+//! panel's run ([`TrainSession`]; the worker's wasm API is `worker::Training`, wasm only, with
+//! burn's WebGPU backend behind the `webgpu` feature), and the panic hook that shows a Rust
+//! panic in the page's error banner instead of losing it.
 //!
 //! All logic is plain Rust, tested natively (`cargo test -p siams-web`); the `#[wasm_bindgen]`
 //! items are thin wrappers that turn results into JS values with `serde-wasm-bindgen` (JSON
