@@ -1,6 +1,6 @@
 //! Global gradient-norm clipping over every parameter, as PyTorch's `clip_grad_norm_`.
 //!
-//! burn's [`GradientClipping::Norm`](burn::optim::GradientClipping) clips each parameter's
+//! burn's `GradientClipping::Norm` clips each parameter's
 //! gradient by its own norm. PPO (CleanRL, torch-ac) clips the norm of *all* gradients taken
 //! together: `total = ‖(g_1, …, g_k)‖₂`, and every gradient is scaled by
 //! `min(1, max_norm / (total + 1e-6))`.

@@ -33,7 +33,7 @@ pub enum SpecChoice {
     Given(Vec<(String, SymbolSpec)>),
 }
 
-/// What [`evaluate`] runs.
+/// What [`evaluate`](crate::evaluate) runs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvalConfig {
@@ -79,7 +79,7 @@ pub struct TaskEval {
     pub mean_length: f32,
 }
 
-/// What [`evaluate`] found.
+/// What [`evaluate`](crate::evaluate) found.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
     /// Per task, in the order given.

@@ -1,6 +1,6 @@
 //! The page's 3D view of the arm inspection world: an orbit camera, the geometry to draw, and
 //! picking / dragging of the cones' detectable spheres — plain Rust, tested natively — plus,
-//! in wasm only, the wgpu renderer (`gpu`, wasm only: WebGPU, falling back to WebGL2) that the page
+//! in wasm only, the wgpu renderer (`gpu`: WebGPU, falling back to WebGL2) that the page
 //! drives from `web/view3d.js`.
 //!
 //! - [`camera`]: [`OrbitCamera`], its matrices (right-handed, z up, depth `0..1`) and the
