@@ -1,7 +1,8 @@
 // The training panel: builds a TrainConfig from the form, runs it in the training worker
 // (train-worker.js), draws the live charts and the curriculum heatmap, saves and loads
 // checkpoint files, and hands each new policy to the world view as a `siams-policy` event
-// (detail: the checkpoint's bytes).
+// (detail: the checkpoint's bytes). Until a run starts it follows the world view's scenario
+// (`siams-scenario` events).
 
 import { drawHeatmap, drawLines, heatmapCell } from './chart.js';
 import { guard } from './guard.js';
@@ -312,6 +313,11 @@ export function startTraining() {
     $('train-heat-hover').textContent = cell
       ? `${cell.task} (level ${cell.level}), test at update ${cell.test.update}: ${cell.success === null ? 'not tested' : cell.success.toFixed(2)}`
       : '';
+  });
+
+  // Until a run exists, the panel trains for the scenario the world view shows.
+  addEventListener('siams-scenario', (event) => {
+    if (!info) $('train-scenario').value = event.detail;
   });
 
   // For the browser tests and the curious.

@@ -1,6 +1,8 @@
 // The world view: the navigation room or the arm task of crates/env, played by keyboard, with
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
-// (crates/web/src/world.rs); this module draws its state and forwards the person's input.
+// (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
+// takes each policy of the training panel (`siams-policy` events) to drive the agent, and
+// announces a change of scenario as `siams-scenario`.
 
 import { guard } from './guard.js';
 
@@ -307,6 +309,7 @@ export function startWorld(api) {
     state = world.reset(seed).state;
     ensureArmView();
     attachPolicy();
+    dispatchEvent(new CustomEvent('siams-scenario', { detail: scenario }));
   }
 
   // ---- the policy ------------------------------------------------------------------------

@@ -124,6 +124,8 @@ test('a formula of another world switches the scenario; WASD moves the arm', asy
   const { page, errors } = await openPage(browser);
   await setTask(page, 'F(read_meter & F check_rust_valve)');
   assert.equal(await page.getByTestId('world-scenario').inputValue(), 'arm');
+  // The training panel follows the world's scenario until a run starts.
+  assert.equal(await page.getByTestId('train-scenario').inputValue(), 'arm');
   const before = await page.evaluate(() => window.siamsWorld.state().agent);
   await page.getByTestId('world-map').focus();
   await page.keyboard.press('w');
