@@ -7,7 +7,8 @@
 //!
 //! # Determinism
 //!
-//! The initial weights follow `seed` (burn's device RNG is seeded with it just before the
+//! The same configuration gives the same checkpoint bytes (parameter ids are numbered in
+//! module order, not drawn). The initial weights follow `seed` (burn's device RNG is seeded with it just before the
 //! network is built and every parameter is materialised at once: burn initialises lazily and
 //! its seed is process-global, so two trainers built concurrently in one process may swap
 //! draws). Environment episodes follow `episode_seed(seed, env, episode)`; action noise,
@@ -16,7 +17,7 @@
 //!
 //! [`Transaction::execute_async`]: burn::tensor::Transaction::execute_async
 
-use burn::module::{Module, ModuleVisitor, Param};
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
@@ -137,6 +138,21 @@ impl ModuleVisitor for Materialise {
     }
 }
 
+/// Gives the parameters the ids 0, 1, 2, … in module order. burn draws fresh ids for every
+/// module built, and checkpoints key the weights and Adam's moments by id, so without this two
+/// runs with the same seed would write different bytes.
+#[derive(Default)]
+struct NumberParams(u64);
+
+impl ModuleMapper for NumberParams {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (_, tensor, mapper) = param.consume();
+        let id = ParamId::from(self.0);
+        self.0 += 1;
+        Param::from_mapped_value(id, tensor, mapper)
+    }
+}
+
 /// PPO with a curriculum over one [`VecEnv`], stepped one update at a time.
 pub struct Trainer {
     pub(crate) config: TrainConfig,
@@ -188,6 +204,7 @@ impl Trainer {
         device.seed(config.seed);
         let model = policy_config.init(&device)?;
         model.visit(&mut Materialise);
+        let model = model.map(&mut NumberParams::default());
         let optim = Adam::new(config.ppo.adam_eps);
         let space = TaskSpace::new(&config)?;
 
