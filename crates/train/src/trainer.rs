@@ -8,12 +8,12 @@
 //! # Determinism
 //!
 //! The same configuration gives the same checkpoint bytes (parameter ids are numbered in
-//! module order, not drawn). The initial weights follow `seed` (burn's device RNG is seeded with it just before the
-//! network is built and every parameter is materialised at once: burn initialises lazily and
-//! its seed is process-global, so two trainers built concurrently in one process may swap
-//! draws). Environment episodes follow `episode_seed(seed, env, episode)`; action noise,
-//! minibatch shuffles and anti-curriculum task picks come from one ChaCha8 stream seeded from
-//! `seed`; tests use `seed ^ TEST_STREAM` (see [`TEST_STREAM`]).
+//! module order, not drawn). The initial weights follow `seed` (burn's device RNG is seeded
+//! with it just before the network is built and every parameter is materialised at once:
+//! burn initialises lazily and its seed is process-global, so two trainers built concurrently
+//! in one process may swap draws). Environment episodes follow `episode_seed(seed, env,
+//! episode)`; action noise, minibatch shuffles and anti-curriculum task picks come from one
+//! ChaCha8 stream seeded from `seed`; tests use `seed ^ TEST_STREAM` (see [`TEST_STREAM`]).
 //!
 //! [`Transaction::execute_async`]: burn::tensor::Transaction::execute_async
 
