@@ -13,7 +13,7 @@ use siams_policy::ActorCritic;
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
 use crate::checkpoint::{Parts, decode, load_weights, read_config};
-use crate::rollout::read_batch;
+use crate::eval::choose_actions;
 use crate::{TrainConfig, TrainError};
 
 /// A checkpoint's policy, ready to act in environments of its world and scenario.
@@ -101,14 +101,14 @@ impl Agent {
             self.model.config().max_symbols,
             &self.device,
         )?;
-        let out = self.model.forward(&input)?;
-        let actions = if self.greedy {
-            out.dist.mode()
-        } else {
-            out.dist
-                .sample(out.dist.draw_noise(&mut self.rng, &self.device))?
-        };
-        let (actions, _) = read_batch(actions, Vec::new()).await?;
+        let actions = choose_actions(
+            &self.model,
+            &input,
+            self.greedy,
+            &mut self.rng,
+            &self.device,
+        )
+        .await?;
         Ok(env.action_space().clip(&actions.action(0)))
     }
 }

@@ -19,7 +19,7 @@ use siams_policy::ActorCritic;
 use siams_spec::{SPEC_DIM, SymbolSpec};
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
-use crate::rollout::read_batch;
+use crate::rollout::{HostActions, read_batch};
 use crate::{TrainConfig, TrainError};
 
 /// Which specs the episodes use.
@@ -240,13 +240,7 @@ impl EpisodeRunner {
                 max_symbols,
                 device,
             )?;
-            let out = model.forward(&input)?;
-            let actions = if greedy {
-                out.dist.mode()
-            } else {
-                out.dist.sample(out.dist.draw_noise(rng, device))?
-            };
-            let (actions, _) = read_batch(actions, Vec::new()).await?;
+            let actions = choose_actions(model, &input, greedy, rng, device).await?;
             for (row, &s) in active.iter().enumerate() {
                 let env = &mut self.envs[s];
                 let action = env.action_space().clip(&actions.action(row));
@@ -293,6 +287,24 @@ impl EpisodeRunner {
         slots[s] = Some(job);
         Ok(())
     }
+}
+
+/// The actions `model` takes on `input` (on `device`): the most likely ones when `greedy`,
+/// else sampled with noise from `rng`; read back in one async transaction.
+pub(crate) async fn choose_actions(
+    model: &ActorCritic,
+    input: &siams_policy::PolicyInput,
+    greedy: bool,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<HostActions, TrainError> {
+    let out = model.forward(input)?;
+    let actions = if greedy {
+        out.dist.mode()
+    } else {
+        out.dist.sample(out.dist.draw_noise(rng, device))?
+    };
+    Ok(read_batch(actions, Vec::new()).await?.0)
 }
 
 /// Aggregates per-episode outcomes into per-task numbers (`per_task` episodes each, tasks in
