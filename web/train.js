@@ -71,7 +71,6 @@ export function startTraining() {
   let running = false;
   let history = []; // one entry per update: {update, success, ret, sps, test, testMean}
   let lastMetrics = null; // the latest update's UpdateMetrics
-  let updatesSeen = 0;
   let pendingSave = false;
 
   function showError(message) {
@@ -161,7 +160,6 @@ export function startTraining() {
       case 'update': {
         info = m.info;
         heatmap = m.heatmap;
-        updatesSeen += 1;
         const metrics = m.metrics;
         const tested = metrics.tests ? metrics.test_success : null;
         history.push({
@@ -325,7 +323,7 @@ export function startTraining() {
     state: () => ({
       running,
       updates: info?.updates ?? 0,
-      updatesSeen,
+      updatesSeen: history.length,
       points: history.length,
       backend: info?.backend ?? null,
       level: info?.level ?? null,
