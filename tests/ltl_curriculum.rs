@@ -4,20 +4,25 @@
 
 use siams::ltl::automaton::{AutomatonLimits, ProgressionAutomaton};
 use siams::ltl::graph::{FormulaGraph, Vocabulary};
-use siams::ltl::sample::{Curriculum, Scenario};
-use siams::ltl::{ProgressionCache, PropSet, Status, Store};
+use siams::ltl::{ProgressionCache, Prop, PropSet, Status, Store};
+use siams_env::Scenario;
+
+/// The scenario's propositions, interned in `store` in scenario order.
+fn props_of(scenario: Scenario, store: &mut Store) -> Vec<Prop> {
+    scenario
+        .propositions()
+        .iter()
+        .map(|p| store.prop(p).unwrap())
+        .collect()
+}
 
 #[test]
 fn curriculum_tasks_are_accomplished_in_chain_order_only() {
-    for scenario in [
-        Scenario::navigation_1(),
-        Scenario::navigation_2(),
-        Scenario::arm(),
-    ] {
+    for scenario in Scenario::ALL {
         let mut store = Store::new();
         let mut cache = ProgressionCache::new();
-        let curriculum = Curriculum::new(&mut store, &scenario).unwrap();
-        let props = scenario.propositions(&mut store).unwrap();
+        let curriculum = scenario.curriculum(&mut store).unwrap();
+        let props = props_of(scenario, &mut store);
         for level in 1..=curriculum.max_level() {
             for task in curriculum.tasks(level) {
                 let step = |i: usize| -> PropSet { [props[i]].into_iter().collect() };
@@ -49,16 +54,16 @@ fn curriculum_tasks_are_accomplished_in_chain_order_only() {
 
 #[test]
 fn scenario_two_checks_each_letter_twice_under_distinct_propositions() {
-    let scenario = Scenario::navigation_2();
+    let scenario = Scenario::Nav2;
     let letters: Vec<_> = scenario
-        .symbols
-        .iter()
+        .symbols()
+        .into_iter()
         .filter(|s| s.symbol == "check_letter_left")
-        .map(|s| s.proposition.as_str())
+        .map(|s| s.proposition)
         .collect();
     assert_eq!(letters, ["check_letter_left_1", "check_letter_left_2"]);
     let mut store = Store::new();
-    let curriculum = Curriculum::new(&mut store, &scenario).unwrap();
+    let curriculum = scenario.curriculum(&mut store).unwrap();
     let both = curriculum
         .tasks(2)
         .iter()
@@ -72,10 +77,10 @@ fn scenario_two_checks_each_letter_twice_under_distinct_propositions() {
 
 #[test]
 fn task_graphs_fit_one_vocabulary_and_automata_are_chains() {
-    let scenario = Scenario::navigation_1();
+    let scenario = Scenario::Nav1;
     let mut store = Store::new();
-    let curriculum = Curriculum::new(&mut store, &scenario).unwrap();
-    let props = scenario.propositions(&mut store).unwrap();
+    let curriculum = scenario.curriculum(&mut store).unwrap();
+    let props = props_of(scenario, &mut store);
     let vocab = Vocabulary::new(props, 12).unwrap();
     for level in 1..=curriculum.max_level() {
         for task in curriculum.tasks(level) {

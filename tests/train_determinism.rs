@@ -11,7 +11,7 @@ use siams_train::{PpoConfig, TestConfig, TrainConfig, Trainer, UpdateMetrics};
 
 fn config(seed: u64) -> TrainConfig {
     TrainConfig {
-        obs: ObsMode::Features,
+        obs: ObsMode::State,
         method: Method::Siams,
         seed,
         ppo: PpoConfig {

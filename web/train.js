@@ -9,7 +9,6 @@ import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
 
-const WORLD_OF = { nav1: 'nav', nav2: 'nav', arm: 'arm' };
 
 /** The form's numeric fields: id → [path in the TrainConfig, parse]. */
 const NUMBERS = {
@@ -29,7 +28,6 @@ const NUMBERS = {
 export function configFromForm() {
   const scenario = $('train-scenario').value;
   const config = {
-    env: WORLD_OF[scenario],
     scenario,
     method: $('train-method').value,
     curriculum: $('train-curriculum').value,

@@ -96,7 +96,7 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   assert.match(await page.getByTestId('train-status').textContent(), /paused/);
 
   // The world view has the latest policy; it keeps acting while an area is dragged.
-  await page.getByTestId('world-policy').filter({ hasText: 'siams on features' }).waitFor({ timeout: SHOW_MS });
+  await page.getByTestId('world-policy').filter({ hasText: 'siams on state' }).waitFor({ timeout: SHOW_MS });
   await page.getByTestId('world-policy-run').click();
   await page.waitForFunction(() => window.siamsWorld.state().steps >= 3, null, { timeout: SHOW_MS });
   await dragArea(page, 'check_letter_left', [2.5, 6]);

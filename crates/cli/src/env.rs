@@ -6,11 +6,11 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde_json::json;
 use siams_env::view::{View, render_view};
-use siams_env::{ObsMode, TaskEnv, world_by_name};
-use siams_ltl::sample::Scenario;
+use siams_env::{Env, Obs, ObsMode, Scenario, TaskEnv};
 use siams_spec::Pose;
 
 use crate::output::{bad_input, write_json_line};
+use crate::specs::parse_specs;
 
 /// The largest image side `siams env render` draws.
 pub const MAX_SIDE: u32 = 4096;
@@ -18,10 +18,8 @@ pub const MAX_SIDE: u32 = 4096;
 /// What `siams env render` draws.
 #[derive(Clone, Debug)]
 pub struct RenderRequest<'a> {
-    /// The world: `nav` or `arm`.
-    pub env: &'a str,
-    /// The scenario whose propositions and default specs apply (default: the world's first).
-    pub scenario: Option<&'a str>,
+    /// The scenario (its world, propositions and default specs).
+    pub scenario: Scenario,
     /// The reset seed.
     pub seed: u64,
     /// Which view.
@@ -38,12 +36,6 @@ pub struct RenderRequest<'a> {
 /// describing it: `{"env", "scenario", "view", "seed", "width", "height", "checksum", "out",
 /// "formula", "pose"}`.
 pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
-    let world = world_by_name(request.env).map_err(|e| bad_input(e.to_string()))?;
-    let scenario = match request.scenario {
-        Some(name) => Scenario::by_name(name).map_err(|e| bad_input(e.to_string()))?,
-        None if request.env == "arm" => Scenario::arm(),
-        None => Scenario::navigation_1(),
-    };
     let (width, height) = request.size.unwrap_or(match request.view {
         View::Agent => (siams_render::OBS_WIDTH, siams_render::OBS_HEIGHT),
         View::Top => (400, 400),
@@ -54,7 +46,7 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
         )));
     }
     let mut env =
-        TaskEnv::new(world, scenario, ObsMode::Pixels).map_err(|e| bad_input(e.to_string()))?;
+        TaskEnv::new(request.scenario, ObsMode::Pixels).map_err(|e| bad_input(e.to_string()))?;
     if let Some(formula) = request.formula {
         env.set_formula(formula)
             .map_err(|e| bad_input(e.to_string()))?;
@@ -63,18 +55,11 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
     let pixels = render_view(&env, request.view, width, height)?;
     siams_render::write_png(request.out, width, height, &pixels)
         .with_context(|| format!("writing {}", request.out.display()))?;
-    let pose = match env.world().pose() {
-        Pose::Planar { position, heading } => json!({
-            "position": [position.x, position.y],
-            "heading_deg": heading.to_degrees(),
-        }),
-        Pose::Spatial { position } => json!({ "position": position.to_array() }),
-    };
     write_json_line(
         out,
         &json!({
-            "env": request.env,
-            "scenario": env.scenario().name,
+            "env": request.scenario.world_name(),
+            "scenario": request.scenario,
             "view": request.view,
             "seed": request.seed,
             "width": width,
@@ -82,7 +67,74 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
             "checksum": format!("{:016x}", siams_render::checksum(&pixels)),
             "out": request.out.display().to_string(),
             "formula": env.store().display(env.task()).to_string(),
-            "pose": pose,
+            "pose": pose_json(&env),
         }),
     )
+}
+
+/// The agent's pose as JSON: position (and heading in degrees in the room).
+fn pose_json(env: &TaskEnv) -> serde_json::Value {
+    match env.world().pose() {
+        Pose::Planar { position, heading } => json!({
+            "position": [position.x, position.y],
+            "heading_deg": heading.to_degrees(),
+        }),
+        Pose::Spatial { position } => json!({ "position": position.to_array() }),
+    }
+}
+
+/// What `siams env obs` shows.
+#[derive(Clone, Debug)]
+pub struct ObsRequest<'a> {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The reset seed.
+    pub seed: u64,
+    /// The observation mode.
+    pub obs: ObsMode,
+    /// A task formula (default: a level-1 curriculum task drawn by the seed).
+    pub formula: Option<&'a str>,
+    /// `PROP=v1,v2,…` specs to set before the reset.
+    pub specs: &'a [String],
+}
+
+/// Resets the environment with the seed (specs as given, the others at their defaults) and
+/// prints one JSON line: `{"scenario", "seed", "obs", "formula", "pose", "state" | "checksum",
+/// "next_symbol", "next_spec", "specs"}`.
+pub fn observe(request: &ObsRequest<'_>, out: &mut dyn Write) -> Result<()> {
+    let mut env =
+        TaskEnv::new(request.scenario, request.obs).map_err(|e| bad_input(e.to_string()))?;
+    if let Some(formula) = request.formula {
+        env.set_formula(formula)
+            .map_err(|e| bad_input(e.to_string()))?;
+    }
+    for (prop, spec) in parse_specs(request.specs, &env)? {
+        env.set_spec(&prop, spec)
+            .map_err(|e| bad_input(e.to_string()))?;
+    }
+    let observation = match env.reset(request.seed) {
+        Obs::State(state) => json!({ "state": state }),
+        Obs::Pixels(pixels) => {
+            json!({ "checksum": format!("{:016x}", siams_render::checksum(pixels)) })
+        }
+    };
+    let props = env.scenario().propositions();
+    let specs: serde_json::Map<String, serde_json::Value> = props
+        .iter()
+        .filter_map(|p| Some((p.clone(), serde_json::to_value(env.spec(p).ok()?).ok()?)))
+        .collect();
+    let mut line = json!({
+        "scenario": request.scenario,
+        "seed": request.seed,
+        "obs": request.obs,
+        "formula": env.store().display(env.formula()).to_string(),
+        "pose": pose_json(&env),
+        "next_symbol": env.next_symbol().map(|i| props[i].clone()),
+        "next_spec": env.next_spec_vector(),
+        "specs": specs,
+    });
+    if let (Some(line), serde_json::Value::Object(obs)) = (line.as_object_mut(), observation) {
+        line.extend(obs);
+    }
+    write_json_line(out, &line)
 }

@@ -5,8 +5,9 @@
 //! siams ltl progress FORMULA --trace TRACE     progress it along a finite trace (JSON)
 //! siams ltl dfa FORMULA [--dot]                its progression automaton (JSON or Graphviz)
 //! siams ltl sample --sampler NAME [--props …]  draw tasks from an LTL2Action sampler
-//! siams env render --env nav|arm --out F.png   draw an environment (agent camera or top view)
-//! siams train --env nav --out runs/NAME …       PPO with the curriculum, into a run folder
+//! siams env render --scenario S --out F.png    draw an environment (agent camera or top view)
+//! siams env obs --scenario S [--spec P=…]      an observation and the next symbol's spec
+//! siams train --scenario S --out runs/NAME …   PPO with the curriculum, into a run folder
 //! siams eval --checkpoint FILE                 success per task of a checkpoint
 //! siams table --runs DIR                       the paper's Table 1 over run folders
 //! siams bench ltl [--json] [--seconds S]       how fast the LTL engine samples and progresses
@@ -21,6 +22,7 @@ mod bench;
 mod env;
 mod ltl;
 mod output;
+mod specs;
 mod trace;
 mod train;
 
@@ -30,6 +32,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
+use siams_env::Scenario;
 use siams_env::view::View;
 use siams_ltl::automaton::AutomatonLimits;
 use siams_ltl::sample::Sampler;
@@ -66,31 +69,32 @@ enum Command {
     Bench(BenchCommand),
 }
 
-/// The arguments of `siams train`.
+/// The arguments of `siams train`. Each flag given overrides the --config file (or the
+/// defaults); a flag not given leaves the file's value.
 #[derive(Debug, Args)]
 struct TrainArgs {
-    /// The world: nav (navigation room) or arm (inspection).
-    #[arg(long, default_value = "nav")]
-    env: String,
-    /// The navigation scenario: 1 (4 symbols) or 2 (each letter twice); the arm has one.
-    #[arg(long, default_value_t = 1)]
-    scenario: u8,
-    /// The task-conditioning method: siams, naive, care or soft-module.
-    #[arg(long, default_value = "siams")]
-    method: siams_policy::Method,
-    /// The curriculum: symbol (the paper's), anti (most symbols first) or none.
-    #[arg(long, default_value = "symbol")]
-    curriculum: siams_train::CurriculumKind,
-    /// The observations: pixels (the 80×60 camera, the paper's) or features.
-    #[arg(long, default_value = "pixels")]
-    obs: siams_env::ObsMode,
-    /// Stop after this many environment steps (default 1,000,000; with --resume, the new
-    /// budget of the resumed run).
+    /// The scenario: nav1 (4 symbols), nav2 (each letter twice) or arm (inspection) [default:
+    /// nav1].
+    #[arg(long)]
+    scenario: Option<Scenario>,
+    /// The task-conditioning method: siams, naive, care or soft-module [default: siams].
+    #[arg(long)]
+    method: Option<siams_policy::Method>,
+    /// The curriculum: symbol (the paper's), anti (most symbols first) or none [default:
+    /// symbol].
+    #[arg(long)]
+    curriculum: Option<siams_train::CurriculumKind>,
+    /// The observations: pixels (the 80×60 camera, the paper's) or state (the world as the
+    /// camera sees it, as numbers) [default: pixels].
+    #[arg(long)]
+    obs: Option<siams_env::ObsMode>,
+    /// Stop after this many environment steps [default: the scenario's budget in the paper:
+    /// nav1 40 M, nav2 50 M, arm 30 M]; with --resume, the new budget of the resumed run.
     #[arg(long)]
     steps: Option<u64>,
-    /// The run's seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// The run's seed [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
     /// The run folder (config.json, metrics.jsonl, checkpoint.bin).
     #[arg(long)]
     out: PathBuf,
@@ -101,10 +105,10 @@ struct TrainArgs {
     /// Write the checkpoint every this many updates (and at the end).
     #[arg(long, default_value_t = 10)]
     checkpoint_every: u64,
-    /// Threads stepping the environments.
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
-    /// A JSON file with more config fields (e.g. {"ppo": {"lr": 0.001}}); the flags above win.
+    /// Threads stepping the environments [default: 1].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// A JSON file of config fields (e.g. {"ppo": {"lr": 0.001}}); flags given win.
     #[arg(long)]
     config: Option<PathBuf>,
     /// No progress bar.
@@ -121,12 +125,23 @@ struct EvalArgs {
     /// Tasks to evaluate, separated by `;` (default: every curriculum task of the scenario).
     #[arg(long, value_delimiter = ';', allow_hyphen_values = true)]
     tasks: Vec<String>,
-    /// Episodes per task (specs sampled per episode).
+    /// Episodes per task (specs drawn per episode).
     #[arg(long, default_value_t = 50)]
     episodes: usize,
-    /// The seed of the evaluation episodes.
+    /// The seed of the episodes' starts (a stream of its own, never a training or test one).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// The seed of the specs drawn for each episode (a stream of its own).
+    #[arg(long, default_value_t = 1)]
+    spec_seed: u64,
+    /// Fix a proposition's spec: PROP=v1,v2,… in field order (area d,θ,r_d; cone d,r_c,θ,r_d;
+    /// reach distance), e.g. check_letter_left=2.5,30,1. Repeatable; the others are drawn.
+    #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
+    specs: Vec<String>,
+    /// Draw specs only inside the run's held-out region (specs it never trained on), instead of
+    /// from the training distribution.
+    #[arg(long)]
+    holdout: bool,
     /// Act greedily instead of sampling.
     #[arg(long)]
     greedy: bool,
@@ -154,18 +169,42 @@ enum EnvCommand {
     /// Prints one JSON object: `{"env", "scenario", "view", "seed", "width", "height",
     /// "checksum", "out", "formula", "pose"}`; the checksum is FNV-1a 64 of the RGB bytes.
     Render(RenderArgs),
+    /// Reset an environment with a seed and print its observation and the next symbol's spec.
+    ///
+    /// Prints one JSON object: `{"scenario", "seed", "obs", "formula", "pose", "state" (the
+    /// vector, for state) or "checksum" (FNV-1a 64 of the RGB bytes, for pixels),
+    /// "next_symbol", "next_spec" (what the spec encoder reads), "specs"}`. The state never
+    /// changes with --spec: check it from outside.
+    Obs(ObsArgs),
+}
+
+/// The arguments of `siams env obs`.
+#[derive(Debug, Args)]
+struct ObsArgs {
+    /// The scenario: nav1, nav2 or arm.
+    #[arg(long, default_value = "nav1")]
+    scenario: Scenario,
+    /// The reset seed (start pose and, without --formula, the task).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The observation: state or pixels.
+    #[arg(long, default_value = "state")]
+    obs: siams_env::ObsMode,
+    /// A task formula (default: a level-1 curriculum task drawn by the seed).
+    #[arg(long, allow_hyphen_values = true)]
+    formula: Option<String>,
+    /// Set a proposition's spec: PROP=v1,v2,… in field order (area d,θ,r_d; cone d,r_c,θ,r_d;
+    /// reach distance). Repeatable; the others keep their defaults.
+    #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
+    specs: Vec<String>,
 }
 
 /// The arguments of `siams env render`.
 #[derive(Debug, Args)]
 struct RenderArgs {
-    /// The environment: nav (the navigation room) or arm (the inspection task).
-    #[arg(long, default_value = "nav")]
-    env: String,
-    /// The scenario whose propositions apply: nav1, nav2 or arm (default: nav1 for nav, arm
-    /// for arm).
-    #[arg(long)]
-    scenario: Option<String>,
+    /// The scenario: nav1, nav2 (the navigation room) or arm (the inspection task).
+    #[arg(long, default_value = "nav1")]
+    scenario: Scenario,
     /// The reset seed (start pose).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -277,13 +316,13 @@ enum BenchCommand {
     Ltl(BenchArgs),
     /// Policy speed: PPO updates and forward passes, on 1 and all cores.
     ///
-    /// SIAMS on navigation scenario 1, pixels and features: "ppo_update" (samples per second of
+    /// SIAMS on navigation scenario 1, pixels and state: "ppo_update" (samples per second of
     /// a full update of 2048 samples, 4 epochs, minibatch 256) and "forward" (observations per
     /// second without gradient, at batch 1, 16 and 256).
     Train(BenchArgs),
     /// Environment steps per second under a random policy, with auto-reset.
     ///
-    /// For nav and arm, pixels and features: 1 environment on 1 thread, 16 on 1 thread and 16
+    /// For nav and arm, pixels and state: 1 environment on 1 thread, 16 on 1 thread and 16
     /// on every core; rendering, E_c, progression and the reward are all counted.
     Env(BenchArgs),
 }
@@ -358,12 +397,14 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Train(args) => run_train(args, out),
         Command::Eval(args) => train::eval(
             &args.checkpoint,
-            &siams_train::EvalConfig {
+            &train::EvalRequest {
                 tasks: args.tasks,
+                specs: args.specs,
                 episodes: args.episodes,
                 seed: args.seed,
+                spec_seed: args.spec_seed,
+                holdout: args.holdout,
                 greedy: args.greedy,
-                ..siams_train::EvalConfig::default()
             },
             args.out.as_deref(),
             out,
@@ -387,10 +428,19 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 Ok(())
             }
         }
+        Command::Env(EnvCommand::Obs(args)) => env::observe(
+            &env::ObsRequest {
+                scenario: args.scenario,
+                seed: args.seed,
+                obs: args.obs,
+                formula: args.formula.as_deref(),
+                specs: &args.specs,
+            },
+            out,
+        ),
         Command::Env(EnvCommand::Render(args)) => env::render(
             &env::RenderRequest {
-                env: &args.env,
-                scenario: args.scenario.as_deref(),
+                scenario: args.scenario,
                 seed: args.seed,
                 view: args.view,
                 size: args.width.zip(args.height),
@@ -419,10 +469,7 @@ fn print_measurements<M: serde::Serialize>(
     Ok(())
 }
 
-/// The step budget of `siams train` without `--steps`.
-const DEFAULT_TRAIN_STEPS: u64 = 1_000_000;
-
-/// `siams train`: the flags over the optional config file over the defaults.
+/// `siams train`: each flag given over the optional config file over the defaults.
 fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
     let mut config: siams_train::TrainConfig = match &args.config {
         Some(path) => {
@@ -433,23 +480,27 @@ fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
         }
         None => siams_train::TrainConfig::default(),
     };
-    config.env = args.env.clone();
-    config.scenario = match (args.env.as_str(), args.scenario) {
-        ("nav", 1) => "nav1".into(),
-        ("nav", 2) => "nav2".into(),
-        ("arm", 1) => "arm".into(),
-        (env, n) => {
-            return Err(output::bad_input(format!(
-                "--env {env} has no scenario {n} (nav: 1 or 2; arm: 1)"
-            )));
-        }
-    };
-    config.method = args.method;
-    config.curriculum = args.curriculum;
-    config.obs = args.obs;
-    config.total_steps = args.steps.unwrap_or(DEFAULT_TRAIN_STEPS);
-    config.seed = args.seed;
-    config.threads = args.threads;
+    if let Some(scenario) = args.scenario {
+        config.scenario = scenario;
+    }
+    if let Some(method) = args.method {
+        config.method = method;
+    }
+    if let Some(curriculum) = args.curriculum {
+        config.curriculum = curriculum;
+    }
+    if let Some(obs) = args.obs {
+        config.obs = obs;
+    }
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    if let Some(threads) = args.threads {
+        config.threads = threads;
+    }
+    if let Some(steps) = args.steps {
+        config.total_steps = Some(steps);
+    }
     let request = train::TrainRequest {
         config,
         out: args.out,

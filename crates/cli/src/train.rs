@@ -15,9 +15,11 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::Value;
-use siams_train::{EvalConfig, EvalReport, TrainConfig, Trainer};
+use siams_env::{ObsMode, TaskEnv};
+use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, Trainer};
 
 use crate::output::{bad_input, write_json_line};
+use crate::specs::parse_specs;
 
 /// The checkpoint file of a run folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
@@ -88,7 +90,7 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         .append(true)
         .open(request.out.join(METRICS_FILE))
         .with_context(|| format!("opening {}", request.out.join(METRICS_FILE).display()))?;
-    let total = trainer.config().total_steps;
+    let total = trainer.config().step_budget();
     let bar = progress_bar(request.progress, total, trainer.env_steps());
     let started = web_time::Instant::now();
     let every = request.checkpoint_every.max(1);
@@ -173,18 +175,56 @@ fn progress_bar(show: bool, total: u64, position: u64) -> ProgressBar {
     bar
 }
 
+/// What `siams eval` runs, as the command line gives it.
+#[derive(Clone, Debug, Default)]
+pub struct EvalRequest {
+    /// Task formulas (empty: every curriculum task).
+    pub tasks: Vec<String>,
+    /// `PROP=v1,v2,…` specs to fix.
+    pub specs: Vec<String>,
+    /// Episodes per task.
+    pub episodes: usize,
+    /// The starts' seed.
+    pub seed: u64,
+    /// The specs' seed.
+    pub spec_seed: u64,
+    /// Draw specs inside the run's held-out region.
+    pub holdout: bool,
+    /// Act greedily.
+    pub greedy: bool,
+}
+
 /// Evaluates a checkpoint: prints the [`EvalReport`] as JSON and, with `save_to`, writes it to
 /// that file too.
 pub fn eval(
     checkpoint: &Path,
-    config: &EvalConfig,
+    request: &EvalRequest,
     save_to: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<()> {
+    if request.episodes == 0 {
+        return Err(bad_input("--episodes must be at least 1"));
+    }
     let mut trainer = Trainer::load(checkpoint)
         .map_err(|e| bad_input(format!("{}: {e}", checkpoint.display())))?;
+    let probe = TaskEnv::new(trainer.config().scenario, ObsMode::State)
+        .map_err(|e| bad_input(e.to_string()))?;
+    let config = EvalConfig {
+        tasks: request.tasks.clone(),
+        fixed_specs: parse_specs(&request.specs, &probe)?,
+        region: if request.holdout {
+            EvalRegion::Holdout
+        } else {
+            EvalRegion::Training
+        },
+        episodes: request.episodes,
+        seed: request.seed,
+        spec_seed: request.spec_seed,
+        greedy: request.greedy,
+        ..EvalConfig::default()
+    };
     let report: EvalReport = trainer
-        .evaluate_blocking(config)
+        .evaluate_blocking(&config)
         .map_err(|e| bad_input(e.to_string()))?;
     if let Some(path) = save_to {
         fs::write(path, serde_json::to_string_pretty(&report)?)
@@ -260,7 +300,7 @@ fn read_run(folder: &Path) -> Result<Option<RunResult>> {
     };
     Ok(Some(RunResult {
         run: folder.display().to_string(),
-        scenario: config.scenario.clone(),
+        scenario: config.scenario.name().to_owned(),
         method: serde_name(&config.method),
         curriculum: serde_name(&config.curriculum),
         obs: serde_name(&config.obs),

@@ -2,7 +2,7 @@
 
 use std::process::{Command, Output};
 
-use serde_json::Value;
+use serde_json::{Value, json};
 
 fn siams(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_siams"))
@@ -333,8 +333,8 @@ fn env_render_writes_the_observation_and_the_top_view() {
     let v = json(&[
         "env",
         "render",
-        "--env",
-        "nav",
+        "--scenario",
+        "nav1",
         "--seed",
         "3",
         "--out",
@@ -374,7 +374,7 @@ fn env_render_writes_the_observation_and_the_top_view() {
     let v = json(&[
         "env",
         "render",
-        "--env",
+        "--scenario",
         "arm",
         "--view",
         "top",
@@ -398,8 +398,8 @@ fn env_render_writes_the_observation_and_the_top_view() {
 fn env_render_refuses_bad_input() {
     let out = std::env::temp_dir().join("siams-never-written.png");
     let out = out.to_str().unwrap();
-    let output = bad_input(&["env", "render", "--env", "maze", "--out", out]);
-    assert!(stderr(&output).contains("maze"));
+    let output = bad_input(&["env", "render", "--scenario", "maze", "--out", out]);
+    assert!(stderr(&output).contains("maze"), "{}", stderr(&output));
     let output = bad_input(&["env", "render", "--formula", "F read_meter", "--out", out]);
     assert!(stderr(&output).contains("read_meter"));
     bad_input(&["env", "render", "--formula", "F (", "--out", out]);
@@ -407,16 +407,8 @@ fn env_render_refuses_bad_input() {
         "env", "render", "--width", "0", "--height", "5", "--out", out,
     ]);
     bad_input(&["env", "render", "--view", "side", "--out", out]);
-    bad_input(&[
-        "env",
-        "render",
-        "--env",
-        "nav",
-        "--scenario",
-        "arm",
-        "--out",
-        out,
-    ]);
+    // The world follows from the scenario: there is no --env any more.
+    bad_input(&["env", "render", "--env", "nav", "--out", out]);
     assert!(!std::path::Path::new(out).exists());
 }
 
@@ -430,7 +422,7 @@ fn bench_env_json_lines_cover_every_world_and_mode() {
         .collect();
     assert!(lines.len() >= 8, "{lines:?}");
     for env in ["nav", "arm"] {
-        for obs in ["pixels", "features"] {
+        for obs in ["pixels", "state"] {
             let single = lines
                 .iter()
                 .find(|v| v["env"] == env && v["obs"] == obs && v["envs"] == 1)
@@ -461,12 +453,12 @@ fn train_eval_and_table_run_end_to_end() {
     std::fs::create_dir_all(&dir).unwrap();
     let config = dir.join("tiny.json");
     std::fs::write(&config, TINY_CONFIG).unwrap();
-    let run = dir.join("runs").join("siams-features");
+    let run = dir.join("runs").join("siams-state");
     let args = |steps: &str| {
         vec![
             "train".to_owned(),
             "--obs".into(),
-            "features".into(),
+            "state".into(),
             "--steps".into(),
             steps.into(),
             "--seed".into(),
@@ -544,12 +536,42 @@ fn train_eval_and_table_run_end_to_end() {
     ]);
     assert_eq!(report["tasks"].as_array().unwrap().len(), 2);
     assert_eq!(report["tasks"][0]["task"], "F reach_redbox");
+    assert_eq!(report["region"], "training");
     assert!(eval_out.exists());
+    // Fixed specs, a spec seed of its own and the held-out region.
+    let held = json(&[
+        "eval",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--tasks",
+        "F check_letter_left",
+        "--episodes",
+        "2",
+        "--spec",
+        "check_letter_right=2.5,30,1",
+        "--spec-seed",
+        "9",
+        "--holdout",
+    ]);
+    assert_eq!(held["region"], "holdout");
+    assert_eq!(held["seeds"], json!([1, 9]));
+    let output = bad_input(&[
+        "eval",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--spec",
+        "read_meter=0.4,0,0,0.15",
+    ]);
+    assert!(
+        stderr(&output).contains("read_meter"),
+        "{}",
+        stderr(&output)
+    );
 
     let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(
-        stdout(&output).contains("| siams | symbol | features |"),
+        stdout(&output).contains("| siams | symbol | state |"),
         "{}",
         stdout(&output)
     );
@@ -565,12 +587,112 @@ fn train_eval_and_table_run_end_to_end() {
     );
     bad_input(&[
         "train",
-        "--env",
-        "arm",
         "--scenario",
-        "2",
+        "nav9",
         "--out",
         run.to_str().unwrap(),
     ]);
+    let output = bad_input(&["train", "--obs", "features", "--out", run.to_str().unwrap()]);
+    assert!(
+        stderr(&output).contains("was removed"),
+        "{}",
+        stderr(&output)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Regression: clap's defaults used to overwrite the config file's method, curriculum,
+/// observation, seed, threads and step budget even when no flag was given.
+#[test]
+fn train_keeps_the_config_files_values_unless_a_flag_is_given() {
+    let dir = std::env::temp_dir().join(format!("siams-config-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("naive.json");
+    std::fs::write(
+        &config,
+        r#"{"obs": "state", "seed": 42, "method": "naive", "curriculum": "none",
+            "total_steps": 64, "scenario": "nav2",
+            "ppo": {"envs": 2, "steps": 32, "epochs": 1, "minibatch_size": 32},
+            "test": {"every_updates": 0}}"#,
+    )
+    .unwrap();
+    let written = |run: &std::path::Path| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(run.join("config.json")).unwrap()).unwrap()
+    };
+    let run = dir.join("from-file");
+    let v = json(&[
+        "train",
+        "--quiet",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(v["env_steps"], 64);
+    let c = written(&run);
+    assert_eq!(
+        (
+            &c["obs"],
+            &c["seed"],
+            &c["method"],
+            &c["curriculum"],
+            &c["scenario"]
+        ),
+        (
+            &json!("state"),
+            &json!(42),
+            &json!("naive"),
+            &json!("none"),
+            &json!("nav2")
+        )
+    );
+    // A flag given wins over the file.
+    let run = dir.join("flag");
+    json(&[
+        "train",
+        "--quiet",
+        "--config",
+        config.to_str().unwrap(),
+        "--seed",
+        "7",
+        "--method",
+        "siams",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let c = written(&run);
+    assert_eq!((&c["seed"], &c["method"]), (&json!(7), &json!("siams")));
+    assert_eq!(c["curriculum"], "none", "the file's value stays");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn env_obs_shows_a_state_that_no_spec_changes() {
+    let obs = |specs: &[&str]| {
+        let mut args = vec!["env", "obs", "--scenario", "nav1", "--seed", "5"];
+        args.extend(["--formula", "F check_letter_left"]);
+        for spec in specs {
+            args.extend(["--spec", spec]);
+        }
+        json(&args)
+    };
+    let a = obs(&["check_letter_left=1.5,-40,1"]);
+    let b = obs(&["check_letter_left=3.5,50,1"]);
+    assert_eq!(a["next_symbol"], "check_letter_left");
+    assert_eq!(a["state"].as_array().unwrap().len(), 24);
+    assert_eq!(a["state"], b["state"], "the state holds no spec");
+    assert_ne!(
+        a["next_spec"], b["next_spec"],
+        "the spec reaches the spec encoder"
+    );
+    assert_eq!(a["specs"]["check_letter_left"]["theta_deg"], -40.0);
+    // Another start pose gives another state.
+    let other = json(&["env", "obs", "--scenario", "nav1", "--seed", "6"]);
+    assert_ne!(a["state"], other["state"]);
+    let arm = json(&["env", "obs", "--scenario", "arm", "--obs", "pixels"]);
+    assert!(arm["checksum"].as_str().is_some_and(|c| c.len() == 16));
+    let output = bad_input(&["env", "obs", "--spec", "check_letter_left=1,2"]);
+    assert!(stderr(&output).contains("3 values"), "{}", stderr(&output));
+    bad_input(&["env", "obs", "--obs", "features"]);
 }

@@ -45,11 +45,11 @@ pub const START_HALF_SPREAD: f32 = 0.05;
 /// The camera's vertical field of view (degrees).
 pub const FOV_Y_DEG: f32 = 60.0;
 
-/// The arm symbols, in the order of `siams_ltl::sample::ARM_SYMBOLS`.
-pub const SYMBOLS: [&str; 3] = siams_ltl::sample::ARM_SYMBOLS;
+/// The arm symbols (paper §VI-C; the paper spells the last one "leap"), in object order.
+pub const SYMBOLS: [&str; 3] = ["read_meter", "check_rust_valve", "check_leak_pipe"];
 
-/// The length of the arm `features` observation.
-pub const FEATURE_LEN: usize = 26;
+/// The length of the arm `state` observation.
+pub const STATE_LEN: usize = 30;
 
 /// One inspected object: its centre, inspection axis, size and colour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -285,8 +285,8 @@ impl World for ArmWorld {
         scene.add_box(self.position, Vec3::splat(0.03), 0.0, END_EFFECTOR);
     }
 
-    fn feature_len(&self) -> usize {
-        FEATURE_LEN
+    fn state_len(&self) -> usize {
+        STATE_LEN
     }
 
     fn landmarks(&self) -> Vec<Landmark> {
@@ -307,33 +307,26 @@ impl World for ArmWorld {
         crate::script::arm_action(&self.pose(), target).unwrap_or(Action::Continuous([0.0; 3]))
     }
 
-    /// The arm features, in metres unless noted:
+    /// The arm state, in metres unless noted: the end-effector and each object's anchor.
+    /// Nothing in it depends on a mapping specification or on the task.
     ///
     /// | index | value |
     /// |---|---|
     /// | 0..3 | end-effector position mapped from the workspace box to `[-1, 1]³` |
-    /// | 3..9 | meter: centre − end-effector (3), inspection axis (3) |
-    /// | 9..15 | valve, likewise |
-    /// | 15..21 | pipe, likewise |
-    /// | 21 | 1 if there is a next symbol, else 0 (and 22..26 are 0) |
-    /// | 22..25 | the next symbol's detectable sphere: centre − end-effector |
-    /// | 25 | distance to that sphere's centre divided by its radius |
-    fn write_features(&self, next: Option<&Target>, out: &mut [f32]) {
+    /// | 3..12 | meter: centre − end-effector (3), inspection axis (3), θ = 0 reference direction (3) |
+    /// | 12..21 | valve, likewise |
+    /// | 21..30 | pipe, likewise |
+    fn write_state(&self, out: &mut [f32]) {
         let p = self.position;
         let span = WORKSPACE_MAX - WORKSPACE_MIN;
         let normalised = (p - WORKSPACE_MIN) / span * 2.0 - Vec3::ONE;
         out[0..3].copy_from_slice(&normalised.to_array());
         for (i, object) in OBJECTS.iter().enumerate() {
-            let base = 3 + 6 * i;
+            let base = 3 + 9 * i;
+            let anchor = object.anchor();
             out[base..base + 3].copy_from_slice(&(object.centre - p).to_array());
-            out[base + 3..base + 6].copy_from_slice(&object.axis.to_array());
-        }
-        out[21..FEATURE_LEN].fill(0.0);
-        if let Some(target) = next {
-            let delta = target.centre - p;
-            out[21] = 1.0;
-            out[22..25].copy_from_slice(&delta.to_array());
-            out[25] = delta.length() / target.radius.max(1e-3);
+            out[base + 3..base + 6].copy_from_slice(&anchor.axis.to_array());
+            out[base + 6..base + 9].copy_from_slice(&anchor.reference.to_array());
         }
     }
 }

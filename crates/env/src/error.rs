@@ -23,9 +23,9 @@ pub enum EnvError {
         /// The propositions the scenario has, comma-separated.
         known: String,
     },
-    /// No environment has this name.
-    #[error("there is no environment `{0}` (there are: nav, arm)")]
-    UnknownEnv(String),
+    /// No scenario has this name.
+    #[error("there is no scenario `{0}` (there are: nav1, nav2, arm)")]
+    UnknownScenario(String),
     /// A scenario entry names a symbol the environment does not have.
     #[error("the {env} environment has no symbol `{symbol}` (it has: {known})")]
     UnknownSymbol {

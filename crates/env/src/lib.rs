@@ -2,17 +2,17 @@
 //!
 //! It owns the gymnasium-style [`Env`] trait and its spaces ([`space`]), the two worlds of the
 //! paper — the navigation room ([`nav`], §VI-B) and the arm inspection task ([`arm`], §VI-C) —
-//! behind the [`World`] trait, the taskable wrapper [`TaskEnv`] (formula, mapping
+//! behind the [`World`] trait, the paper's three [`Scenario`]s (world, propositions,
+//! curriculum, defaults), the taskable wrapper [`TaskEnv`] (formula, mapping
 //! specifications `E_c`, progression, reward), the definition of the *next symbol* ([`next`]),
 //! vectorised batches with auto-reset ([`VecEnv`]), scripted controllers ([`script`]) and
 //! people-facing views ([`view`]).
 //!
 //! ```
-//! use siams_env::{Action, Env, ObsMode, TaskEnv, nav::NavWorld};
-//! use siams_ltl::{sample::Scenario, Status};
+//! use siams_env::{Action, Env, ObsMode, Scenario, TaskEnv};
+//! use siams_ltl::Status;
 //!
-//! let mut env = TaskEnv::new(Box::new(NavWorld::new()), Scenario::navigation_1(), ObsMode::Pixels)
-//!     .unwrap();
+//! let mut env = TaskEnv::new(Scenario::Nav1, ObsMode::Pixels).unwrap();
 //! env.set_formula("F check_letter_left").unwrap();
 //! env.reset(3);
 //! let step = env.step(&Action::Discrete(2)).unwrap(); // move forward
@@ -27,6 +27,7 @@ pub mod arm;
 mod error;
 pub mod nav;
 pub mod next;
+pub mod scenario;
 pub mod script;
 mod seed;
 pub mod space;
@@ -36,11 +37,12 @@ pub mod view;
 pub mod world;
 
 pub use error::EnvError;
+pub use scenario::{Scenario, ScenarioSymbol};
 pub use seed::episode_seed;
 pub use space::{Action, DType, Space};
 pub use task::{
-    Env, Obs, ObsMode, PIXELS_LEN, REWARD_FALSE, REWARD_TRUE, STEP_PENALTY, Step, StepInfo,
-    TaskEnv, TaskSource, target_of,
+    Env, FEATURES_REMOVED, Obs, ObsMode, PIXELS_LEN, REWARD_FALSE, REWARD_TRUE, STEP_PENALTY, Step,
+    StepInfo, TaskEnv, TaskSource, target_of,
 };
 pub use vec::{EpisodeSummary, VecEnv};
-pub use world::{Landmark, Target, World, world_by_name};
+pub use world::{Landmark, Target, World};

@@ -69,11 +69,16 @@ pub const LETTER_SIZE: Vec2 = Vec2::new(1.6, 0.8);
 /// The height of the letters' lower edge (m).
 pub const LETTER_BOTTOM: f32 = 1.1;
 
-/// The navigation symbols, in the order of `siams_ltl::sample::NAVIGATION_SYMBOLS`.
-pub const SYMBOLS: [&str; 4] = siams_ltl::sample::NAVIGATION_SYMBOLS;
+/// The navigation symbols (paper §VI-B), in the world's fixed order.
+pub const SYMBOLS: [&str; 4] = [
+    "reach_bluebox",
+    "reach_redbox",
+    "check_letter_left",
+    "check_letter_right",
+];
 
-/// The length of the navigation `features` observation.
-pub const FEATURE_LEN: usize = 24;
+/// The length of the navigation `state` observation.
+pub const STATE_LEN: usize = 24;
 
 const RED: Rgb = [200, 40, 40];
 const BLUE: Rgb = [40, 70, 200];
@@ -222,14 +227,27 @@ fn build_scene() -> Scene {
     scene
 }
 
-/// Writes `(distance / ROOM_SIZE, cos, sin)` of the bearing from the agent to `point`, relative
-/// to the agent's heading.
-fn egocentric(position: Vec2, heading: f32, point: Vec2, out: &mut [f32]) {
-    let delta = point - position;
+/// Writes `(distance / ROOM_SIZE, cos, sin)` of the bearing from the agent to `anchor`, then
+/// `(cos, sin)` of the direction its normal faces, both relative to the agent's heading.
+fn egocentric(position: Vec2, heading: f32, anchor: &PlanarAnchor, out: &mut [f32]) {
+    let delta = anchor.position - position;
     let bearing = libm::atan2f(delta.y, delta.x) - heading;
+    let facing = libm::atan2f(anchor.normal.y, anchor.normal.x) - heading;
     out[0] = delta.length() / ROOM_SIZE;
     out[1] = libm::cosf(bearing);
     out[2] = libm::sinf(bearing);
+    out[3] = libm::cosf(facing);
+    out[4] = libm::sinf(facing);
+}
+
+/// The four anchors in symbol order: blue box, red box, "LE", "RI".
+fn anchors() -> [PlanarAnchor; 4] {
+    [
+        box_anchor(BLUE_BOX),
+        box_anchor(RED_BOX),
+        letter_anchor(LETTER_LEFT),
+        letter_anchor(LETTER_RIGHT),
+    ]
 }
 
 impl World for NavWorld {
@@ -242,12 +260,7 @@ impl World for NavWorld {
     }
 
     fn anchor(&self, index: usize) -> Anchor {
-        Anchor::Planar(match index {
-            0 => box_anchor(BLUE_BOX),
-            1 => box_anchor(RED_BOX),
-            2 => letter_anchor(LETTER_LEFT),
-            _ => letter_anchor(LETTER_RIGHT),
-        })
+        Anchor::Planar(anchors()[index.min(3)])
     }
 
     fn spec_kind(&self, index: usize) -> SpecKind {
@@ -347,8 +360,8 @@ impl World for NavWorld {
         );
     }
 
-    fn feature_len(&self) -> usize {
-        FEATURE_LEN
+    fn state_len(&self) -> usize {
+        STATE_LEN
     }
 
     fn landmarks(&self) -> Vec<Landmark> {
@@ -376,45 +389,26 @@ impl World for NavWorld {
             .unwrap_or(Action::Discrete(0))
     }
 
-    /// The navigation features, all egocentric and scaled to about `[-1, 1]`:
+    /// The navigation state: what the camera could see, as numbers, egocentric and scaled to
+    /// about `[-1, 1]`. Nothing in it depends on a mapping specification or on the task.
     ///
     /// | index | value |
     /// |---|---|
     /// | 0, 1 | position x, y mapped from `[0, 10]` to `[-1, 1]` |
     /// | 2, 3 | cos, sin of the heading |
-    /// | 4..7 | blue box: distance / 10, cos and sin of its bearing relative to the heading |
-    /// | 7..10 | red box, likewise |
-    /// | 10..13 | "LE", likewise |
-    /// | 13..16 | "RI", likewise |
-    /// | 16 | 1 if there is a next symbol, else 0 (and 17..24 are 0) |
-    /// | 17..20 | the next symbol's detectable area: distance / 10, cos, sin of its bearing |
-    /// | 20 | 1 if the agent is inside that area, else 0 |
-    /// | 21 | 1 if the area asks for a heading, else 0 |
-    /// | 22, 23 | cos, sin of (required heading − heading), 0 without one |
-    fn write_features(&self, next: Option<&Target>, out: &mut [f32]) {
+    /// | 4..9 | blue box: distance / 10, cos and sin of its bearing, cos and sin of the direction its anchor's normal faces, both relative to the heading |
+    /// | 9..14 | red box, likewise |
+    /// | 14..19 | "LE", likewise (its normal points into the room) |
+    /// | 19..24 | "RI", likewise |
+    fn write_state(&self, out: &mut [f32]) {
         let (p, h) = (self.position, self.heading);
         let scale = ROOM_SIZE / 2.0;
         out[0] = p.x / scale - 1.0;
         out[1] = p.y / scale - 1.0;
         out[2] = libm::cosf(h);
         out[3] = libm::sinf(h);
-        for (i, point) in [BLUE_BOX, RED_BOX, LETTER_LEFT, LETTER_RIGHT]
-            .into_iter()
-            .enumerate()
-        {
-            egocentric(p, h, point, &mut out[4 + 3 * i..7 + 3 * i]);
-        }
-        out[16..FEATURE_LEN].fill(0.0);
-        if let Some(target) = next {
-            let centre = target.centre.truncate();
-            out[16] = 1.0;
-            egocentric(p, h, centre, &mut out[17..20]);
-            out[20] = f32::from(u8::from(p.distance(centre) <= target.radius));
-            if let Some(required) = target.heading {
-                out[21] = 1.0;
-                out[22] = libm::cosf(required - h);
-                out[23] = libm::sinf(required - h);
-            }
+        for (i, anchor) in anchors().iter().enumerate() {
+            egocentric(p, h, anchor, &mut out[4 + 5 * i..9 + 5 * i]);
         }
     }
 }
@@ -474,30 +468,26 @@ mod tests {
     }
 
     #[test]
-    fn features_describe_the_room_egocentrically() {
+    fn the_state_describes_the_room_egocentrically() {
         let mut world = NavWorld::new();
         assert!(world.place(Vec2::new(5.0, 5.0), PI / 2.0));
-        let mut out = [9.0; FEATURE_LEN];
-        world.write_features(None, &mut out);
+        let mut out = [9.0; STATE_LEN];
+        world.write_state(&mut out);
         assert_eq!(&out[0..2], &[0.0, 0.0]);
-        // "LE" at (0, 5) is to the left of an agent facing +y: bearing +90°.
-        assert!((out[10] - 0.5).abs() < 1e-6);
-        assert!(out[11].abs() < 1e-6 && (out[12] - 1.0).abs() < 1e-6);
-        assert!(out[16..].iter().all(|x| *x == 0.0));
-        let target = Target {
-            centre: Vec3::new(5.0, 6.0, 0.0),
-            radius: 1.5,
-            heading: Some(PI / 2.0),
-            focus: Vec3::ZERO,
-        };
-        world.write_features(Some(&target), &mut out);
-        assert_eq!(out[16], 1.0);
-        assert!((out[17] - 0.1).abs() < 1e-6 && (out[18] - 1.0).abs() < 1e-6);
-        assert_eq!(out[20], 1.0, "inside the area");
-        assert_eq!(out[21], 1.0);
+        let le = &out[14..19];
+        // "LE" at (0, 5) is to the left of an agent facing +y: bearing +90°, 5 m away.
+        assert!((le[0] - 0.5).abs() < 1e-6);
+        assert!(le[1].abs() < 1e-6 && (le[2] - 1.0).abs() < 1e-6);
+        // Its normal faces +x, 90° to the right of the heading.
+        assert!(le[3].abs() < 1e-6 && (le[4] + 1.0).abs() < 1e-6);
+        // Turning the agent turns every bearing, not the distances.
+        assert!(world.place(Vec2::new(5.0, 5.0), 0.0));
+        let mut turned = [0.0; STATE_LEN];
+        world.write_state(&mut turned);
+        assert_eq!(turned[14], out[14]);
         assert!(
-            (out[22] - 1.0).abs() < 1e-6,
-            "already facing the required heading"
+            (turned[15] + 1.0).abs() < 1e-6 && turned[16].abs() < 1e-5,
+            "behind"
         );
     }
 }

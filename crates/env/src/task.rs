@@ -15,11 +15,12 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use siams_ltl::sample::{Curriculum, Scenario};
+use siams_ltl::sample::Curriculum;
 use siams_ltl::{Formula, ProgressionCache, Prop, PropSet, Status, Store};
 use siams_render::{OBS_HEIGHT, OBS_WIDTH, Rasterizer};
-use siams_spec::{Anchor, Binding, SPEC_DIM, SpecMapping, SpecRanges, SymbolSpec};
+use siams_spec::{Anchor, Binding, SPEC_DIM, SpecMapping, SpecRanges, SpecRegion, SymbolSpec};
 
+use crate::Scenario;
 use crate::next::next_symbol;
 use crate::world::{Target, World, symbol_index};
 use crate::{Action, DType, EnvError, Space};
@@ -34,14 +35,25 @@ pub const STEP_PENALTY: f32 = -0.01;
 pub const PIXELS_LEN: usize = (OBS_WIDTH * OBS_HEIGHT * 3) as usize;
 
 /// Which observation an environment produces.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+///
+/// Neither holds anything derived from a mapping specification or from the task: the spec
+/// reaches a policy only through its spec encoder, so that comparing methods measures how well
+/// each uses the spec. (The arm's camera looks at the next target object, as the paper's
+/// does; that is the object, not where its spec puts the detectable sphere.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ObsMode {
     /// The agent's 80×60 RGB8 camera image (the paper's observation), row-major, top row first.
     Pixels,
-    /// A compact egocentric feature vector (see each world's `write_features`).
-    Features,
+    /// The world state the camera could see, as numbers (each world's `write_state`).
+    State,
 }
+
+/// Why the `features` observation is refused wherever it is named.
+pub const FEATURES_REMOVED: &str = "the `features` observation was removed: it held the next \
+     symbol's detectable area (bearing, distance, inside flag, heading), which gives the \
+     mapping specification away to every method; use `state` (the world as the camera sees \
+     it) or `pixels`";
 
 impl std::str::FromStr for ObsMode {
     type Err = String;
@@ -49,11 +61,19 @@ impl std::str::FromStr for ObsMode {
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
             "pixels" => Ok(ObsMode::Pixels),
-            "features" => Ok(ObsMode::Features),
+            "state" => Ok(ObsMode::State),
+            "features" => Err(FEATURES_REMOVED.to_owned()),
             other => Err(format!(
-                "unknown observation `{other}` (expected pixels or features)"
+                "unknown observation `{other}` (expected pixels or state)"
             )),
         }
+    }
+}
+
+impl<'de> Deserialize<'de> for ObsMode {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse().map_err(serde::de::Error::custom)
     }
 }
 
@@ -62,8 +82,8 @@ impl std::str::FromStr for ObsMode {
 pub enum Obs<'a> {
     /// A camera image, [`PIXELS_LEN`] bytes.
     Pixels(&'a [u8]),
-    /// A feature vector.
-    Features(&'a [f32]),
+    /// A state vector.
+    State(&'a [f32]),
 }
 
 /// What happened in a step, besides the observation and reward.
@@ -131,13 +151,14 @@ pub struct TaskEnv {
     mapping: SpecMapping,
     ranges: SpecRanges,
     sample_specs: bool,
+    region: SpecRegion,
     curriculum: Curriculum,
     source: TaskSource,
     action_space: Space,
     obs_mode: ObsMode,
     rasterizer: Rasterizer,
     pixels: Vec<u8>,
-    features: Vec<f32>,
+    state: Vec<f32>,
     max_steps: u32,
     task: Formula,
     formula: Formula,
@@ -150,22 +171,24 @@ pub struct TaskEnv {
 }
 
 impl TaskEnv {
-    /// Joins `world` to `scenario`'s propositions, each with the world's default spec, the
+    /// `scenario`'s world joined to its propositions, each with the world's default spec, the
     /// curriculum at level 1 as the task source, and specs fixed (see
     /// [`TaskEnv::set_spec_sampling`]). Call [`Env::reset`] before stepping.
-    pub fn new(
-        world: Box<dyn World>,
-        scenario: Scenario,
-        obs_mode: ObsMode,
-    ) -> Result<Self, EnvError> {
+    pub fn new(scenario: Scenario, obs_mode: ObsMode) -> Result<Self, EnvError> {
+        let world = scenario.world();
         let mut store = Store::new();
-        let props = scenario
-            .propositions(&mut store)
-            .map_err(|e| EnvError::Formula(e.to_string()))?;
+        let symbols = scenario.symbols();
+        let mut props = Vec::with_capacity(symbols.len());
+        for entry in &symbols {
+            let prop = store
+                .prop(&entry.proposition)
+                .map_err(|e| EnvError::Formula(e.to_string()))?;
+            props.push(prop);
+        }
         let ranges = SpecRanges::default();
         let mut bindings = Vec::with_capacity(props.len());
-        for (entry, &prop) in scenario.symbols.iter().zip(&props) {
-            let index = symbol_index(world.as_ref(), &entry.symbol)?;
+        for (entry, &prop) in symbols.iter().zip(&props) {
+            let index = symbol_index(world.as_ref(), entry.symbol)?;
             bindings.push(Binding {
                 prop,
                 anchor: world.anchor(index),
@@ -173,16 +196,17 @@ impl TaskEnv {
             });
         }
         let mapping = SpecMapping::new(bindings, &ranges).map_err(|source| EnvError::Spec {
-            proposition: scenario.name.clone(),
+            proposition: scenario.name().to_owned(),
             source,
         })?;
-        let curriculum =
-            Curriculum::new(&mut store, &scenario).map_err(|e| EnvError::Formula(e.to_string()))?;
+        let curriculum = scenario
+            .curriculum(&mut store)
+            .map_err(|e| EnvError::Formula(e.to_string()))?;
         let task = curriculum
             .tasks(1)
             .first()
             .map_or(store.tt(), |task| task.formula);
-        let feature_len = world.feature_len();
+        let state_len = world.state_len();
         let mut env = TaskEnv {
             action_space: world.action_space(),
             max_steps: world.max_steps(),
@@ -194,12 +218,13 @@ impl TaskEnv {
             mapping,
             ranges,
             sample_specs: false,
+            region: SpecRegion::All,
             curriculum,
             source: TaskSource::Curriculum { level: 1 },
             obs_mode,
             rasterizer: Rasterizer::new(OBS_WIDTH, OBS_HEIGHT),
             pixels: vec![0; PIXELS_LEN],
-            features: vec![0.0; feature_len],
+            state: vec![0.0; state_len],
             task,
             formula: task,
             next: None,
@@ -250,6 +275,24 @@ impl TaskEnv {
     /// current ones (play, evaluation with given specs).
     pub fn set_spec_sampling(&mut self, sample: bool) {
         self.sample_specs = sample;
+    }
+
+    /// Where sampled specs are drawn (everywhere by default; outside a held-out region in
+    /// training, inside it when evaluating generalisation). Current specs are kept.
+    pub fn set_spec_region(&mut self, region: SpecRegion) -> Result<(), EnvError> {
+        if let SpecRegion::Outside(h) | SpecRegion::Inside(h) = &region {
+            h.validate(&self.ranges).map_err(|source| EnvError::Spec {
+                proposition: "holdout".to_owned(),
+                source,
+            })?;
+        }
+        self.region = region;
+        Ok(())
+    }
+
+    /// The region sampled specs are drawn from.
+    pub fn spec_region(&self) -> SpecRegion {
+        self.region
     }
 
     /// Replaces the spec ranges specs are validated against and sampled from. Current specs
@@ -308,8 +351,8 @@ impl TaskEnv {
     }
 
     /// The scenario.
-    pub fn scenario(&self) -> &Scenario {
-        &self.scenario
+    pub fn scenario(&self) -> Scenario {
+        self.scenario
     }
 
     /// The store the formulas live in.
@@ -393,7 +436,7 @@ impl TaskEnv {
     pub fn observation(&self) -> Obs<'_> {
         match self.obs_mode {
             ObsMode::Pixels => Obs::Pixels(&self.pixels),
-            ObsMode::Features => Obs::Features(&self.features),
+            ObsMode::State => Obs::State(&self.state),
         }
     }
 
@@ -403,11 +446,11 @@ impl TaskEnv {
         &self.pixels
     }
 
-    /// The `features` observation now, whatever the observation mode, written into `out`
-    /// (resized to the world's feature length).
-    pub fn write_features(&self, out: &mut Vec<f32>) {
-        out.resize(self.world.feature_len(), 0.0);
-        self.world.write_features(self.target.as_ref(), out);
+    /// The `state` observation now, whatever the observation mode, written into `out`
+    /// (resized to the world's state length).
+    pub fn write_state(&self, out: &mut Vec<f32>) {
+        out.resize(self.world.state_len(), 0.0);
+        self.world.write_state(out);
     }
 
     /// Whether a prop is one of the scenario's, by name.
@@ -419,15 +462,9 @@ impl TaskEnv {
     }
 
     fn unknown_proposition(&self, name: &str) -> EnvError {
-        let known: Vec<&str> = self
-            .scenario
-            .symbols
-            .iter()
-            .map(|s| s.proposition.as_str())
-            .collect();
         EnvError::UnknownProposition {
             name: name.to_owned(),
-            known: known.join(", "),
+            known: self.scenario.propositions().join(", "),
         }
     }
 
@@ -453,9 +490,7 @@ impl TaskEnv {
     fn observe(&mut self) {
         match self.obs_mode {
             ObsMode::Pixels => self.render_pixels(),
-            ObsMode::Features => self
-                .world
-                .write_features(self.target.as_ref(), &mut self.features),
+            ObsMode::State => self.world.write_state(&mut self.state),
         }
     }
 }
@@ -494,10 +529,10 @@ impl Env for TaskEnv {
                 shape: vec![OBS_HEIGHT as usize, OBS_WIDTH as usize, 3],
                 dtype: DType::U8,
             },
-            ObsMode::Features => Space::Box {
+            ObsMode::State => Space::Box {
                 low: f32::NEG_INFINITY,
                 high: f32::INFINITY,
-                shape: vec![self.features.len()],
+                shape: vec![self.state.len()],
                 dtype: DType::F32,
             },
         }
@@ -520,7 +555,9 @@ impl Env for TaskEnv {
                 let Some(binding) = self.mapping.binding(prop) else {
                     continue;
                 };
-                let spec = self.ranges.sample(binding.spec.kind(), &mut rng);
+                let spec = self
+                    .ranges
+                    .sample_in(binding.spec.kind(), &self.region, &mut rng);
                 // A spec drawn from the ranges is valid by construction.
                 let _ = self.mapping.set_spec(prop, spec, &self.ranges);
             }

@@ -41,7 +41,7 @@ pub struct VecEnv {
     obs_mode: ObsMode,
     obs_len: usize,
     pixels: Vec<u8>,
-    features: Vec<f32>,
+    states: Vec<f32>,
     rewards: Vec<f32>,
     terminated: Vec<bool>,
     truncated: Vec<bool>,
@@ -49,7 +49,7 @@ pub struct VecEnv {
     action_space: Space,
     threads: usize,
     /// The worker pool when `threads > 1` (kept between steps: spawning threads every step
-    /// would cost more than a features step itself).
+    /// would cost more than a state step itself).
     #[cfg(not(target_arch = "wasm32"))]
     pool: Option<rayon::ThreadPool>,
 }
@@ -81,9 +81,9 @@ impl VecEnv {
         }
         let n = envs.len();
         let obs_len = obs_space.len();
-        let (pixels, features) = match obs_mode {
+        let (pixels, states) = match obs_mode {
             ObsMode::Pixels => (vec![0; n * PIXELS_LEN], Vec::new()),
-            ObsMode::Features => (Vec::new(), vec![0.0; n * obs_len]),
+            ObsMode::State => (Vec::new(), vec![0.0; n * obs_len]),
         };
         let mut batch = VecEnv {
             slots: envs
@@ -101,7 +101,7 @@ impl VecEnv {
             obs_mode,
             obs_len,
             pixels,
-            features,
+            states,
             rewards: vec![0.0; n],
             terminated: vec![false; n],
             truncated: vec![false; n],
@@ -216,7 +216,7 @@ impl VecEnv {
         let len = self.obs_len;
         match self.slots[i].env.observation() {
             Obs::Pixels(p) => self.pixels[i * len..(i + 1) * len].copy_from_slice(p),
-            Obs::Features(f) => self.features[i * len..(i + 1) * len].copy_from_slice(f),
+            Obs::State(f) => self.states[i * len..(i + 1) * len].copy_from_slice(f),
         }
     }
 
@@ -240,14 +240,14 @@ impl VecEnv {
         self.obs_len
     }
 
-    /// All pixel observations, environment after environment (empty in features mode).
+    /// All pixel observations, environment after environment (empty in state mode).
     pub fn pixels(&self) -> &[u8] {
         &self.pixels
     }
 
-    /// All feature observations, environment after environment (empty in pixels mode).
-    pub fn features(&self) -> &[f32] {
-        &self.features
+    /// All state observations, environment after environment (empty in pixels mode).
+    pub fn states(&self) -> &[f32] {
+        &self.states
     }
 
     /// The last step's rewards.

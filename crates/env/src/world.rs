@@ -10,7 +10,8 @@ use siams_spec::{Anchor, Pose, SpecKind, SymbolSpec};
 
 use crate::{Action, EnvError, Space};
 
-/// Where the next symbol is satisfied: what the features describe and the arm camera looks at.
+/// Where the next symbol is satisfied: what scripted controllers steer to and the arm camera
+/// looks at. Never part of an observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Target {
     /// The detectable region's centre (on the floor, z = 0, for planar specs).
@@ -38,7 +39,7 @@ pub struct Landmark {
     pub colour: siams_render::Rgb,
 }
 
-/// An environment's physics and geometry: reset, move, pose, views, features.
+/// An environment's physics and geometry: reset, move, pose, views, state.
 ///
 /// Implementations must be deterministic: the same RNG state and actions give the same poses.
 pub trait World: Send {
@@ -71,23 +72,15 @@ pub trait World: Send {
     fn top_view(&self) -> TopView;
     /// Adds a marker for the agent (and its heading) to `scene`, for top-down views.
     fn add_agent_marker(&self, scene: &mut Scene);
-    /// The length of the `features` observation.
-    fn feature_len(&self) -> usize;
-    /// Writes the `features` observation into `out` (`feature_len` values).
-    fn write_features(&self, next: Option<&Target>, out: &mut [f32]);
+    /// The length of the `state` observation.
+    fn state_len(&self) -> usize;
+    /// Writes the `state` observation into `out` (`state_len` values): the world as the camera
+    /// could see it, as numbers. It must not depend on any mapping specification or task.
+    fn write_state(&self, out: &mut [f32]);
     /// The things a map of the world draws.
     fn landmarks(&self) -> Vec<Landmark>;
     /// The scripted controller's action towards `target` (see [`crate::script`]).
     fn scripted_action(&self, target: &Target) -> Action;
-}
-
-/// Builds a world by name (`nav` or `arm`).
-pub fn world_by_name(name: &str) -> Result<Box<dyn World>, EnvError> {
-    match name {
-        "nav" => Ok(Box::new(crate::nav::NavWorld::new())),
-        "arm" => Ok(Box::new(crate::arm::ArmWorld::new())),
-        other => Err(EnvError::UnknownEnv(other.to_owned())),
-    }
 }
 
 /// The index of `symbol` among the world's symbols.
@@ -126,12 +119,5 @@ mod tests {
         assert!((wrap_angle(0.25) - 0.25).abs() < 1e-7);
         let w = wrap_angle(PI);
         assert!((-PI..PI).contains(&w));
-    }
-
-    #[test]
-    fn unknown_worlds_are_named_in_the_error() {
-        let err = world_by_name("maze").err().unwrap();
-        assert!(err.to_string().contains("maze"));
-        assert!(world_by_name("nav").is_ok());
     }
 }

@@ -1,26 +1,23 @@
 //! Behaviour of the taskable environments: reachability of every symbol by a scripted path,
 //! rewards and episode limits, golden trajectories, batches, and errors on bad input.
 
-use siams_env::arm::ArmWorld;
-use siams_env::nav::NavWorld;
 use siams_env::{
-    Action, Env, EnvError, Obs, ObsMode, REWARD_FALSE, REWARD_TRUE, STEP_PENALTY, TaskEnv,
-    TaskSource, VecEnv,
+    Action, Env, EnvError, Obs, ObsMode, REWARD_FALSE, REWARD_TRUE, STEP_PENALTY, Scenario,
+    TaskEnv, TaskSource, VecEnv,
 };
 use siams_ltl::Status;
-use siams_ltl::sample::Scenario;
 use siams_spec::{AreaSpec, ConeSpec, SymbolSpec};
 
 fn nav(obs: ObsMode) -> TaskEnv {
-    TaskEnv::new(Box::new(NavWorld::new()), Scenario::navigation_1(), obs).unwrap()
+    TaskEnv::new(Scenario::Nav1, obs).unwrap()
 }
 
 fn nav2(obs: ObsMode) -> TaskEnv {
-    TaskEnv::new(Box::new(NavWorld::new()), Scenario::navigation_2(), obs).unwrap()
+    TaskEnv::new(Scenario::Nav2, obs).unwrap()
 }
 
 fn arm(obs: ObsMode) -> TaskEnv {
-    TaskEnv::new(Box::new(ArmWorld::new()), Scenario::arm(), obs).unwrap()
+    TaskEnv::new(Scenario::Arm, obs).unwrap()
 }
 
 /// Runs the scripted controller until the episode ends; returns the last status, the steps
@@ -49,7 +46,7 @@ fn run_scripted(env: &mut TaskEnv) -> (Status, u32, f32) {
 fn every_navigation_symbol_is_reachable_by_a_scripted_path() {
     for symbol in siams_env::nav::SYMBOLS {
         for seed in 0..5 {
-            let mut env = nav(ObsMode::Features);
+            let mut env = nav(ObsMode::State);
             env.set_formula(&format!("F {symbol}")).unwrap();
             env.reset(seed);
             let (status, steps, _) = run_scripted(&mut env);
@@ -63,7 +60,7 @@ fn letters_are_reachable_at_the_corners_of_the_spec_ranges() {
     for letter in ["check_letter_left", "check_letter_right"] {
         for d in [1.0, 4.0] {
             for theta_deg in [-60.0, 0.0, 60.0] {
-                let mut env = nav(ObsMode::Features);
+                let mut env = nav(ObsMode::State);
                 env.set_formula(&format!("F {letter}")).unwrap();
                 let spec = SymbolSpec::Area(AreaSpec {
                     d,
@@ -83,7 +80,7 @@ fn letters_are_reachable_at_the_corners_of_the_spec_ranges() {
 fn every_arm_symbol_is_reachable_for_extreme_cones() {
     for symbol in siams_env::arm::SYMBOLS {
         for (d, r_c, theta_deg) in [(0.4, 0.15, 0.0), (0.2, 0.3, 180.0), (0.6, 0.3, -90.0)] {
-            let mut env = arm(ObsMode::Features);
+            let mut env = arm(ObsMode::State);
             env.set_formula(&format!("F {symbol}")).unwrap();
             let spec = SymbolSpec::Cone(ConeSpec {
                 d,
@@ -102,7 +99,7 @@ fn every_arm_symbol_is_reachable_for_extreme_cones() {
 
 #[test]
 fn a_chain_moves_its_next_symbol_along_and_pays_once() {
-    let mut env = nav(ObsMode::Features);
+    let mut env = nav(ObsMode::State);
     env.set_formula("F(reach_redbox & F check_letter_left)")
         .unwrap();
     env.reset(2);
@@ -129,7 +126,7 @@ fn a_chain_moves_its_next_symbol_along_and_pays_once() {
 
 #[test]
 fn a_violated_task_ends_with_minus_one() {
-    let mut env = nav(ObsMode::Features);
+    let mut env = nav(ObsMode::State);
     env.set_formula("!check_letter_left U reach_bluebox")
         .unwrap();
     env.reset(4);
@@ -155,12 +152,12 @@ fn a_violated_task_ends_with_minus_one() {
 #[test]
 fn episodes_are_truncated_at_the_time_limit_with_zero_reward() {
     for (mut env, action) in [
-        (nav(ObsMode::Features), Action::Discrete(0)),
-        (arm(ObsMode::Features), Action::Continuous([0.0; 3])),
+        (nav(ObsMode::State), Action::Discrete(0)),
+        (arm(ObsMode::State), Action::Continuous([0.0; 3])),
     ] {
         env.set_formula(&format!(
             "F {}",
-            env.scenario().symbols[0].proposition.clone()
+            env.scenario().symbols()[0].proposition.clone()
         ))
         .unwrap();
         env.reset(0);
@@ -174,13 +171,13 @@ fn episodes_are_truncated_at_the_time_limit_with_zero_reward() {
         assert!((env.episode_return() - STEP_PENALTY * limit as f32).abs() < 1e-3);
         assert!(env.is_done());
     }
-    assert_eq!(nav(ObsMode::Features).max_steps(), 150);
-    assert_eq!(arm(ObsMode::Features).max_steps(), 500);
+    assert_eq!(nav(ObsMode::State).max_steps(), 150);
+    assert_eq!(arm(ObsMode::State).max_steps(), 500);
 }
 
 #[test]
 fn navigation_scenario_two_checks_a_letter_twice_with_different_specs() {
-    let mut env = nav2(ObsMode::Features);
+    let mut env = nav2(ObsMode::State);
     env.set_formula("F(check_letter_left_1 & F check_letter_left_2)")
         .unwrap();
     let near = SymbolSpec::Area(AreaSpec {
@@ -277,7 +274,7 @@ fn golden_trajectories_pin_positions_symbols_rewards_and_pixels() {
 
 #[test]
 fn the_same_seed_gives_the_same_episode() {
-    for obs in [ObsMode::Pixels, ObsMode::Features] {
+    for obs in [ObsMode::Pixels, ObsMode::State] {
         let run = || {
             let mut env = nav(obs);
             env.set_task_source(TaskSource::Curriculum { level: 2 });
@@ -297,7 +294,7 @@ fn the_same_seed_gives_the_same_episode() {
 
 #[test]
 fn sampled_specs_lie_in_the_ranges_and_change_with_the_seed() {
-    let mut env = nav(ObsMode::Features);
+    let mut env = nav(ObsMode::State);
     env.set_spec_sampling(true);
     let mut thetas = Vec::new();
     for seed in 0..20 {
@@ -315,7 +312,7 @@ fn sampled_specs_lie_in_the_ranges_and_change_with_the_seed() {
 
 #[test]
 fn bad_formulas_and_specs_are_errors_that_change_nothing() {
-    let mut env = nav(ObsMode::Features);
+    let mut env = nav(ObsMode::State);
     env.set_formula("F reach_redbox").unwrap();
     let before = env.task_source();
     let props_before = env.store().props().count();
@@ -356,7 +353,7 @@ fn bad_formulas_and_specs_are_errors_that_change_nothing() {
     let err = env.step(&Action::Discrete(3)).unwrap_err();
     assert!(matches!(err, EnvError::InvalidAction { .. }));
     assert_eq!(env.steps(), 0);
-    let mut arm_env = arm(ObsMode::Features);
+    let mut arm_env = arm(ObsMode::State);
     arm_env.reset(0);
     assert!(arm_env.step(&Action::Continuous([0.0, 1.5, 0.0])).is_err());
     assert!(
@@ -366,14 +363,6 @@ fn bad_formulas_and_specs_are_errors_that_change_nothing() {
     );
     assert!(arm_env.step(&Action::Discrete(0)).is_err());
     assert_eq!(arm_env.steps(), 0);
-}
-
-#[test]
-fn a_scenario_needs_the_worlds_symbols() {
-    let err = TaskEnv::new(Box::new(NavWorld::new()), Scenario::arm(), ObsMode::Pixels)
-        .err()
-        .unwrap();
-    assert!(matches!(err, EnvError::UnknownSymbol { ref symbol, .. } if symbol == "read_meter"));
 }
 
 fn batch(obs: ObsMode, threads: usize) -> VecEnv {
@@ -392,7 +381,7 @@ fn batch(obs: ObsMode, threads: usize) -> VecEnv {
 
 #[test]
 fn batches_auto_reset_and_agree_across_thread_counts() {
-    for obs in [ObsMode::Features, ObsMode::Pixels] {
+    for obs in [ObsMode::State, ObsMode::Pixels] {
         let mut one = batch(obs, 1);
         let mut two = batch(obs, 2);
         assert_eq!(two.threads(), 2);
@@ -404,7 +393,7 @@ fn batches_auto_reset_and_agree_across_thread_counts() {
             one.step(&actions).unwrap();
             two.step(&actions).unwrap();
             assert_eq!(one.pixels(), two.pixels());
-            assert_eq!(one.features(), two.features());
+            assert_eq!(one.states(), two.states());
             assert_eq!(one.rewards(), two.rewards());
             assert_eq!(one.truncated(), two.truncated());
             let a: Vec<_> = one.drain_finished().collect();
@@ -418,7 +407,7 @@ fn batches_auto_reset_and_agree_across_thread_counts() {
         let len = one.obs_len();
         let data_len = match obs {
             ObsMode::Pixels => one.pixels().len(),
-            ObsMode::Features => one.features().len(),
+            ObsMode::State => one.states().len(),
         };
         assert_eq!(data_len, 16 * len);
     }
@@ -426,12 +415,12 @@ fn batches_auto_reset_and_agree_across_thread_counts() {
 
 #[test]
 fn a_bad_action_in_a_batch_moves_nobody() {
-    let mut batch = batch(ObsMode::Features, 1);
-    let before = batch.features().to_vec();
+    let mut batch = batch(ObsMode::State, 1);
+    let before = batch.states().to_vec();
     let mut actions = vec![Action::Discrete(2); 16];
     actions[9] = Action::Discrete(5);
     assert!(batch.step(&actions).is_err());
     assert!(batch.step(&actions[..3]).is_err());
-    assert_eq!(batch.features(), &before[..]);
+    assert_eq!(batch.states(), &before[..]);
     assert!(batch.envs().all(|e| e.steps() == 0));
 }

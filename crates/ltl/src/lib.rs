@@ -2,7 +2,7 @@
 //!
 //! It owns LTL syntax and its dynamics: interned formulas in canonical form ([`Store`],
 //! [`Formula`]), a parser for Spot's infix syntax and LTL2Action's prefix form ([`parse`]),
-//! printers for both ([`print`]), negation normal form and the syntactic co-safety check
+//! printers for both ([`print`](mod@print)), negation normal form and the syntactic co-safety check
 //! ([`nnf`]), progression with simplification and its memoised form ([`progress`]),
 //! finite-trace and lasso semantics used as oracles ([`semantics`]), LTL2Action-compatible
 //! formula graphs and node features ([`graph`]), the progression automaton ([`automaton`]),

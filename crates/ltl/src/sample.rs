@@ -19,11 +19,12 @@
 //!
 //! # SIAMS curriculum
 //!
-//! A [`Scenario`] lists its symbols; curriculum level n holds every chain
-//! `F(p1 & F(p2 & … F pn))` of n distinct entries of that list, in every order. In navigation
-//! scenario 2 each letter symbol appears twice with different mapping specifications; the two
-//! occurrences are distinct propositions (`check_letter_left_1`, `check_letter_left_2`) that the
-//! environment maps to the same symbol, each with its own spec.
+//! A scenario (siams-env's `Scenario`, next to its world) lists its propositions; curriculum
+//! level n holds every chain `F(p1 & F(p2 & … F pn))` of n distinct entries of that list, in
+//! every order. In navigation scenario 2 each letter symbol appears twice with different
+//! mapping specifications; the two occurrences are distinct propositions
+//! (`check_letter_left_1`, `check_letter_left_2`) that the environment maps to the same symbol,
+//! each with its own spec.
 
 use std::fmt;
 use std::str::FromStr;
@@ -81,9 +82,6 @@ pub enum SamplerError {
     /// The same proposition was given twice.
     #[error("proposition `{0}` is listed twice")]
     DuplicateProposition(String),
-    /// Not a known scenario name.
-    #[error("unknown scenario `{0}`: expected one of nav1, nav2, arm")]
-    UnknownScenario(String),
     /// A scenario proposition the store refused.
     #[error(transparent)]
     Proposition(#[from] PropositionError),
@@ -312,111 +310,6 @@ impl fmt::Display for Sampler {
     }
 }
 
-/// The navigation environment's symbols (paper §VI-B).
-pub const NAVIGATION_SYMBOLS: [&str; 4] = [
-    "reach_bluebox",
-    "reach_redbox",
-    "check_letter_left",
-    "check_letter_right",
-];
-
-/// The arm environment's symbols (paper §VI-C; the paper spells the last one "leap").
-pub const ARM_SYMBOLS: [&str; 3] = ["read_meter", "check_rust_valve", "check_leak_pipe"];
-
-/// One entry of a scenario's symbol list.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct ScenarioSymbol {
-    /// The proposition that stands for this entry in task formulas.
-    pub proposition: String,
-    /// The environment symbol it is evaluated as (with this entry's own spec).
-    pub symbol: String,
-}
-
-/// A curriculum scenario: its name, symbol list and highest level.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Scenario {
-    /// Short name (`nav1`, `nav2`, `arm`).
-    pub name: String,
-    /// The symbol list tasks are drawn from.
-    pub symbols: Vec<ScenarioSymbol>,
-    /// The highest curriculum level (the paper's: 4, 6 and 2).
-    pub max_level: usize,
-}
-
-/// A symbol list with each symbol once, as its own proposition.
-fn once_each(symbols: &[&str]) -> Vec<ScenarioSymbol> {
-    symbols
-        .iter()
-        .map(|s| ScenarioSymbol {
-            proposition: (*s).into(),
-            symbol: (*s).into(),
-        })
-        .collect()
-}
-
-impl Scenario {
-    /// Navigation scenario 1: the four symbols once each, levels 1..4.
-    pub fn navigation_1() -> Self {
-        Scenario {
-            name: "nav1".into(),
-            symbols: once_each(&NAVIGATION_SYMBOLS),
-            max_level: 4,
-        }
-    }
-
-    /// Navigation scenario 2: {p1, p2, p3, p3, p4, p4}, each letter checked twice with
-    /// different specs (propositions `check_letter_left_1`, `check_letter_left_2`, …), levels
-    /// 1..6.
-    pub fn navigation_2() -> Self {
-        let mut symbols = Vec::new();
-        for s in NAVIGATION_SYMBOLS {
-            let copies = if s.starts_with("check_letter") { 2 } else { 1 };
-            for i in 1..=copies {
-                symbols.push(ScenarioSymbol {
-                    proposition: if copies == 1 {
-                        s.into()
-                    } else {
-                        format!("{s}_{i}")
-                    },
-                    symbol: s.into(),
-                });
-            }
-        }
-        Scenario {
-            name: "nav2".into(),
-            symbols,
-            max_level: 6,
-        }
-    }
-
-    /// The arm inspection scenario: three symbols, levels 1 and 2 (as the paper trains it).
-    pub fn arm() -> Self {
-        Scenario {
-            name: "arm".into(),
-            symbols: once_each(&ARM_SYMBOLS),
-            max_level: 2,
-        }
-    }
-
-    /// Interns the scenario's propositions, in symbol-list order.
-    pub fn propositions(&self, store: &mut Store) -> Result<Vec<Prop>, PropositionError> {
-        self.symbols
-            .iter()
-            .map(|s| store.prop(&s.proposition))
-            .collect()
-    }
-
-    /// The scenario named `nav1`, `nav2` or `arm`.
-    pub fn by_name(name: &str) -> Result<Self, SamplerError> {
-        match name {
-            "nav1" => Ok(Self::navigation_1()),
-            "nav2" => Ok(Self::navigation_2()),
-            "arm" => Ok(Self::arm()),
-            other => Err(SamplerError::UnknownScenario(other.to_owned())),
-        }
-    }
-}
-
 /// One curriculum task: its formula and the scenario entries it chains, in order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Task {
@@ -429,9 +322,10 @@ pub struct Task {
 /// The task sets of every curriculum level of a scenario.
 ///
 /// ```
-/// use siams_ltl::sample::{Curriculum, Scenario};
+/// use siams_ltl::sample::Curriculum;
 /// let mut store = siams_ltl::Store::new();
-/// let curriculum = Curriculum::new(&mut store, &Scenario::navigation_1()).unwrap();
+/// let props = ["reach_bluebox", "reach_redbox", "check_letter_left", "check_letter_right"];
+/// let curriculum = Curriculum::new(&mut store, &props, 4).unwrap();
 /// let sizes: Vec<_> = (1..=4).map(|l| curriculum.tasks(l).len()).collect();
 /// assert_eq!(sizes, [4, 12, 24, 24]);
 /// ```
@@ -441,14 +335,19 @@ pub struct Curriculum {
 }
 
 impl Curriculum {
-    /// Builds every level's tasks: all ordered selections of `level` distinct entries.
-    pub fn new(store: &mut Store, scenario: &Scenario) -> Result<Self, SamplerError> {
-        let atoms: Vec<Formula> = scenario
-            .propositions(store)?
-            .into_iter()
-            .map(|p| store.atom(p))
-            .collect();
-        let max_level = scenario.max_level.min(atoms.len());
+    /// Builds every level up to `max_level` (at most the number of propositions): level n
+    /// holds all ordered selections of n distinct `propositions`.
+    pub fn new(
+        store: &mut Store,
+        propositions: &[&str],
+        max_level: usize,
+    ) -> Result<Self, SamplerError> {
+        let mut atoms = Vec::with_capacity(propositions.len());
+        for name in propositions {
+            let prop = store.prop(name)?;
+            atoms.push(store.atom(prop));
+        }
+        let max_level = max_level.min(atoms.len());
         let mut levels = Vec::with_capacity(max_level);
         for level in 1..=max_level {
             let mut tasks = Vec::new();
@@ -661,7 +560,15 @@ mod tests {
     #[test]
     fn curriculum_levels() {
         let mut store = Store::new();
-        let nav2 = Curriculum::new(&mut store, &Scenario::navigation_2()).unwrap();
+        let nav2_props = [
+            "reach_bluebox",
+            "reach_redbox",
+            "check_letter_left_1",
+            "check_letter_left_2",
+            "check_letter_right_1",
+            "check_letter_right_2",
+        ];
+        let nav2 = Curriculum::new(&mut store, &nav2_props, 6).unwrap();
         let sizes: Vec<_> = (1..=6).map(|l| nav2.tasks(l).len()).collect();
         assert_eq!(sizes, [6, 30, 120, 360, 720, 720]);
         assert!(nav2.tasks(7).is_empty() && nav2.tasks(0).is_empty());
@@ -670,13 +577,16 @@ mod tests {
             store.display(t.formula).to_string(),
             "F(reach_bluebox & F reach_redbox)"
         );
-        let arm = Curriculum::new(&mut store, &Scenario::arm()).unwrap();
+        let arm = Curriculum::new(&mut store, &["a", "b", "c"], 2).unwrap();
         assert_eq!(arm.max_level(), 2);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         for _ in 0..100 {
             assert!(nav2.sample(2, &mut rng).symbols.len() <= 2);
         }
         assert_eq!(nav2.tasks_up_to(2).count(), 36);
-        assert!(Scenario::by_name("nav3").is_err());
+        assert_eq!(
+            Curriculum::new(&mut store, &["a"], 3).unwrap().max_level(),
+            1
+        );
     }
 }

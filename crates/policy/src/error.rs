@@ -53,7 +53,7 @@ pub enum PolicyError {
         /// The one-hot width.
         max_symbols: usize,
     },
-    /// The input does not match the policy's configuration (e.g. pixels for a features policy).
+    /// The input does not match the policy's configuration (e.g. pixels for a state policy).
     #[error("input does not match the policy: {0}")]
     Mismatch(String),
     /// A configuration that cannot be built.

@@ -29,6 +29,16 @@ pub enum FilmLayers {
 }
 
 impl FilmLayers {
+    /// The choice that modulates the last `count` layers: 1 is [`Last`](Self::Last), 2
+    /// [`LastTwo`](Self::LastTwo), anything more [`All`](Self::All) (of the 3-layer encoders).
+    pub fn last(count: usize) -> FilmLayers {
+        match count {
+            0 | 1 => FilmLayers::Last,
+            2 => FilmLayers::LastTwo,
+            _ => FilmLayers::All,
+        }
+    }
+
     /// The modulated layer indices of an encoder with `n` layers, in order.
     pub fn layers(self, n: usize) -> Vec<usize> {
         let first = match self {

@@ -37,8 +37,8 @@ pub const EDGE_KINDS: [EdgeKind; 4] = [
 pub enum Obs {
     /// Camera images `[B, 3, H, W]` (channels first), floats in `[0, 1]`.
     Pixels(Tensor<4>),
-    /// Feature vectors `[B, F]`.
-    Features(Tensor<2>),
+    /// State vectors `[B, F]`.
+    State(Tensor<2>),
 }
 
 impl Obs {
@@ -74,24 +74,24 @@ impl Obs {
         Ok(Obs::Pixels(hwc.permute([0, 3, 1, 2]).div_scalar(255.0)))
     }
 
-    /// Feature vectors from `batch` rows of `len` floats each, row after row.
-    pub fn features_from_rows(
+    /// State vectors from `batch` rows of `len` floats each, row after row.
+    pub fn state_from_rows(
         rows: &[f32],
         batch: usize,
         len: usize,
         device: &Device,
     ) -> Result<Obs, PolicyError> {
         if batch == 0 {
-            return Err(PolicyError::EmptyBatch { what: "features" });
+            return Err(PolicyError::EmptyBatch { what: "state" });
         }
         if rows.len() != batch * len {
             return Err(PolicyError::Shape {
-                tensor: "features (floats)",
+                tensor: "state (floats)",
                 actual: vec![rows.len()],
                 expected: format!("[{batch} · {len}] = [{}] floats", batch * len),
             });
         }
-        Ok(Obs::Features(Tensor::from_data(
+        Ok(Obs::State(Tensor::from_data(
             TensorData::new(rows.to_vec(), [batch, len]),
             device,
         )))
@@ -101,7 +101,7 @@ impl Obs {
     pub fn batch(&self) -> usize {
         match self {
             Obs::Pixels(t) => t.dims()[0],
-            Obs::Features(t) => t.dims()[0],
+            Obs::State(t) => t.dims()[0],
         }
     }
 
@@ -109,7 +109,7 @@ impl Obs {
     pub fn shape(&self) -> Vec<usize> {
         match self {
             Obs::Pixels(t) => t.dims().to_vec(),
-            Obs::Features(t) => t.dims().to_vec(),
+            Obs::State(t) => t.dims().to_vec(),
         }
     }
 }

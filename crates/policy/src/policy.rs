@@ -349,8 +349,8 @@ impl ActorCritic {
                     || format!("[B, {ch}, {h}, {w}]"),
                 )?;
             }
-            (Obs::Features(x), ObservationConfig::Features { len }) => {
-                check_shape("obs (features)", &x.dims(), &[None, Some(len)], || {
+            (Obs::State(x), ObservationConfig::State { len }) => {
+                check_shape("obs (state)", &x.dims(), &[None, Some(len)], || {
                     format!("[B, {len}]")
                 })?;
             }

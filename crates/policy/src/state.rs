@@ -17,19 +17,19 @@ pub enum ObservationConfig {
     /// Camera images `[B, 3, 60, 80]` through the CNN (the paper's setting).
     #[default]
     Pixels,
-    /// Feature vectors `[B, len]` through the MLP encoder.
-    Features {
-        /// The feature vector's length.
+    /// World-state vectors `[B, len]` through the MLP encoder.
+    State {
+        /// The state vector's length.
         len: usize,
     },
 }
 
-/// A CNN for pixels or an MLP for feature vectors; both output `[B, output_len]`.
+/// A CNN for pixels or an MLP for state vectors; both output `[B, output_len]`.
 #[derive(Module, Debug)]
 pub enum StateEncoder {
     /// For camera images.
     Cnn(CnnEncoder),
-    /// For feature vectors.
+    /// For state vectors.
     Mlp(MlpEncoder),
 }
 
@@ -43,7 +43,7 @@ impl StateEncoder {
     ) -> Result<StateEncoder, PolicyError> {
         Ok(match observation {
             ObservationConfig::Pixels => StateEncoder::Cnn(cnn.init(device)?),
-            ObservationConfig::Features { len } => StateEncoder::Mlp(mlp.init(len, device)?),
+            ObservationConfig::State { len } => StateEncoder::Mlp(mlp.init(len, device)?),
         })
     }
 
@@ -76,17 +76,17 @@ impl StateEncoder {
                     None => f,
                 }))
             }
-            (StateEncoder::Mlp(mlp), Obs::Features(x)) => {
+            (StateEncoder::Mlp(mlp), Obs::State(x)) => {
                 Ok(mlp.forward_with(x.clone(), |layer, f| match film {
                     Some((film, spec)) => film.modulate_vec(layer, f, spec),
                     None => f,
                 }))
             }
-            (StateEncoder::Cnn(_), Obs::Features(_)) => Err(PolicyError::Mismatch(
+            (StateEncoder::Cnn(_), Obs::State(_)) => Err(PolicyError::Mismatch(
                 "a pixels policy was given feature observations".into(),
             )),
             (StateEncoder::Mlp(_), Obs::Pixels(_)) => Err(PolicyError::Mismatch(
-                "a features policy was given pixel observations".into(),
+                "a state policy was given pixel observations".into(),
             )),
         }
     }

@@ -63,7 +63,7 @@ fn input(fx: &Fixture, config: &PolicyConfig, b: usize, device: &Device) -> Poli
             Distribution::Uniform(0.0, 1.0),
             device,
         )),
-        ObservationConfig::Features { len } => Obs::Features(Tensor::random(
+        ObservationConfig::State { len } => Obs::State(Tensor::random(
             [b, len],
             Distribution::Uniform(-1.0, 1.0),
             device,
@@ -91,7 +91,7 @@ fn every_method_gives_the_heads_shapes() {
         for (action, observation) in [
             (CATEGORICAL, ObservationConfig::Pixels),
             (GAUSSIAN, ObservationConfig::Pixels),
-            (CATEGORICAL, ObservationConfig::Features { len: 10 }),
+            (CATEGORICAL, ObservationConfig::State { len: 10 }),
         ] {
             let config = config(method, action, observation);
             let policy = config.init(&device).unwrap();
@@ -268,7 +268,7 @@ fn shape_errors_name_the_tensor() {
     });
     assert!(msg.contains("next_symbol"), "{msg}");
     let msg = err(PolicyInput {
-        obs: Obs::Features(Tensor::zeros([2, 7], &device)),
+        obs: Obs::State(Tensor::zeros([2, 7], &device)),
         ..good.clone()
     });
     assert!(msg.contains("configured for Pixels"), "{msg}");
@@ -303,7 +303,7 @@ fn config_serde_defaults_and_method_names() {
     let arm: PolicyConfig = serde_json::from_str(
         r#"{"method":"soft_module","film_layers":"all",
             "action":{"kind":"gaussian","dim":3},
-            "observation":{"kind":"features","len":12}}"#,
+            "observation":{"kind":"state","len":12}}"#,
     )
     .unwrap();
     assert_eq!(arm.method, Method::SoftModule);

@@ -9,6 +9,18 @@ use crate::{AnchorKind, SpecKind};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SpecError {
+    /// A spec was given as a list of numbers of the wrong length for its kind.
+    #[error("a {kind} spec has {expected} values ({fields}), got {got}")]
+    FieldCount {
+        /// The spec's kind.
+        kind: SpecKind,
+        /// How many values that kind has.
+        expected: usize,
+        /// Their names, in order.
+        fields: &'static str,
+        /// How many were given.
+        got: usize,
+    },
     /// A spec field is NaN or infinite.
     #[error("{field} is not a finite number (NaN or infinite)")]
     NonFinite {

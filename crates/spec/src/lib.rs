@@ -12,6 +12,7 @@
 //!   spec describes ([`Target`]);
 //! - the specification-aware symbol mapping `E_c(s, C)` ([`SpecMapping::evaluate`]), which
 //!   returns the true propositions as a [`siams_ltl::PropSet`];
+//! - held-out regions of the spec space for generalisation tests ([`Holdout`], [`SpecRegion`]);
 //! - the spec ranges `C_p` ([`SpecRanges`], the paper's by default), uniform sampling `τ_{c_p}`
 //!   from a seeded RNG ([`SpecRanges::sample`], [`uniform`]), validation ([`SpecError`]),
 //!   clamping, and the normalised vector the networks read ([`SymbolSpec::to_vector`]).
@@ -64,6 +65,7 @@
 
 mod anchor;
 mod error;
+mod holdout;
 mod mapping;
 mod range;
 mod spec;
@@ -73,6 +75,7 @@ pub use anchor::{
     angle_difference,
 };
 pub use error::SpecError;
+pub use holdout::{Holdout, SpecRegion};
 pub use mapping::{Binding, SpecMapping};
 pub use range::{AreaRanges, ConeRanges, REACH_DISTANCE, Range, ReachRanges, SpecRanges, uniform};
 pub use spec::{

@@ -321,6 +321,43 @@ impl ReachSpec {
 }
 
 impl SymbolSpec {
+    /// The field names of `kind`'s specs, in the order [`SymbolSpec::from_values`] reads them.
+    pub fn field_names(kind: SpecKind) -> &'static str {
+        match kind {
+            SpecKind::Area => "d, theta_deg, r_d",
+            SpecKind::Cone => "d, r_c, theta_deg, r_d",
+            SpecKind::Reach => "distance",
+        }
+    }
+
+    /// A spec of `kind` from its field values in declaration order (area `d, θ, r_d`; cone
+    /// `d, r_c, θ, r_d`; reach `distance`), as the command line writes them
+    /// (`check_letter_left=2.5,30,1`). Only the count is checked here; ranges are
+    /// [`SymbolSpec::validate`]'s.
+    pub fn from_values(kind: SpecKind, values: &[f32]) -> Result<SymbolSpec, SpecError> {
+        let count = |expected| SpecError::FieldCount {
+            kind,
+            expected,
+            fields: SymbolSpec::field_names(kind),
+            got: values.len(),
+        };
+        match (kind, values) {
+            (SpecKind::Area, &[d, theta_deg, r_d]) => {
+                Ok(SymbolSpec::Area(AreaSpec { d, theta_deg, r_d }))
+            }
+            (SpecKind::Cone, &[d, r_c, theta_deg, r_d]) => Ok(SymbolSpec::Cone(ConeSpec {
+                d,
+                r_c,
+                theta_deg,
+                r_d,
+            })),
+            (SpecKind::Reach, &[distance]) => Ok(SymbolSpec::Reach(ReachSpec { distance })),
+            (SpecKind::Area, _) => Err(count(3)),
+            (SpecKind::Cone, _) => Err(count(4)),
+            (SpecKind::Reach, _) => Err(count(1)),
+        }
+    }
+
     /// The spec's kind.
     pub fn kind(&self) -> SpecKind {
         match self {
@@ -1059,5 +1096,25 @@ mod tests {
             None
         );
         assert_eq!(HEADING_TOLERANCE_RAD, radians(HEADING_TOLERANCE_DEG));
+    }
+
+    #[test]
+    fn specs_read_from_values_in_field_order_and_count_is_checked() {
+        let area = SymbolSpec::from_values(SpecKind::Area, &[2.5, 30.0, 1.0]).unwrap();
+        assert_eq!(
+            area,
+            SymbolSpec::Area(AreaSpec {
+                d: 2.5,
+                theta_deg: 30.0,
+                r_d: 1.0
+            })
+        );
+        let cone = SymbolSpec::from_values(SpecKind::Cone, &[0.4, 0.1, -90.0, 0.15]).unwrap();
+        assert!(matches!(cone, SymbolSpec::Cone(c) if c.r_c == 0.1 && c.theta_deg == -90.0));
+        let err = SymbolSpec::from_values(SpecKind::Cone, &[0.4, 0.1]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "a cone spec has 4 values (d, r_c, theta_deg, r_d), got 2"
+        );
     }
 }

@@ -24,7 +24,7 @@ pub struct Agent {
     device: Device,
     rng: ChaCha8Rng,
     greedy: bool,
-    features: Vec<f32>,
+    states: Vec<f32>,
 }
 
 impl Agent {
@@ -44,7 +44,7 @@ impl Agent {
             device,
             rng: ChaCha8Rng::seed_from_u64(seed),
             greedy: false,
-            features: Vec::new(),
+            states: Vec::new(),
         })
     }
 
@@ -66,17 +66,18 @@ impl Agent {
     /// Whether `env` is of the world and scenario the policy was trained on (an error saying
     /// which when not).
     pub fn check(&self, env: &TaskEnv) -> Result<(), TrainError> {
-        let (world, scenario) = (env.world().name(), env.scenario().name.as_str());
-        if world != self.config.env || scenario != self.config.scenario {
+        let (trained, given) = (self.config.scenario, env.scenario());
+        if trained != given {
             return Err(TrainError::Mismatch(format!(
-                "the policy was trained on {} scenario {}, not {world} scenario {scenario}",
-                self.config.env, self.config.scenario
+                "the policy was trained on {} scenario {trained}, not {} scenario {given}",
+                trained.world_name(),
+                given.world_name()
             )));
         }
         Ok(())
     }
 
-    /// The policy's action for `env`'s current state (its camera image or features, whatever
+    /// The policy's action for `env`'s current state (its camera image or state, whatever
     /// `env`'s own observation mode), clipped to the action space. An environment of another
     /// world or scenario is an error. Use one agent per environment: it remembers the
     /// translations of that environment's formulas into its own store.
@@ -86,9 +87,9 @@ impl Agent {
         let (spec, next) = (env.next_spec_vector(), env.next_symbol());
         let obs = match self.config.obs {
             ObsMode::Pixels => HostObs::Pixels(env.camera_image()),
-            ObsMode::Features => {
-                env.write_features(&mut self.features);
-                HostObs::Features(&self.features, self.features.len())
+            ObsMode::State => {
+                env.write_state(&mut self.states);
+                HostObs::State(&self.states, self.states.len())
             }
         };
         let input = self.space.input(

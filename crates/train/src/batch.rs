@@ -18,7 +18,7 @@ use crate::{TrainConfig, TrainError};
 
 /// Which group of environments a slot belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub(crate) enum Pool {
+pub enum Pool {
     /// The training batch.
     Train,
     /// The test and evaluation environments.
@@ -26,13 +26,16 @@ pub(crate) enum Pool {
 }
 
 /// The shared store, the GNN vocabulary, and the per-slot formula translation cache.
-pub(crate) struct TaskSpace {
+pub struct TaskSpace {
+    /// The one store every formula the policy reads lives in.
     pub store: Store,
+    /// The GNN's vocabulary over the scenario's propositions.
     pub vocab: Vocabulary,
     cache: HashMap<(Pool, usize, Formula), Formula>,
 }
 
 impl TaskSpace {
+    /// An empty store with `config`'s scenario vocabulary.
     pub fn new(config: &TrainConfig) -> Result<Self, TrainError> {
         let mut store = Store::new();
         let vocab = config.vocabulary(&mut store)?;
@@ -70,18 +73,22 @@ impl TaskSpace {
 
 /// Observation rows on the host.
 #[derive(Clone, Copy, Debug)]
-pub(crate) enum HostObs<'a> {
+pub enum HostObs<'a> {
     /// RGB8 frames, `PIXELS_LEN` bytes each.
     Pixels(&'a [u8]),
-    /// Feature rows of `len` floats.
-    Features(&'a [f32], usize),
+    /// State rows of `len` floats.
+    State(&'a [f32], usize),
 }
 
 /// A batch on the host, ready to upload.
-pub(crate) struct HostBatch<'a> {
+pub struct HostBatch<'a> {
+    /// The observations, one row per sample.
     pub obs: HostObs<'a>,
+    /// The next symbol's spec vector per sample.
     pub specs: &'a [[f32; SPEC_DIM]],
+    /// The next symbol's index per sample.
     pub next: &'a [Option<usize>],
+    /// The progressed task formula per sample, in [`TaskSpace::store`].
     pub formulas: &'a [Formula],
 }
 
@@ -102,7 +109,7 @@ impl TaskSpace {
                 siams_policy::input::OBS_WIDTH,
                 device,
             )?,
-            HostObs::Features(rows, len) => Obs::features_from_rows(rows, b, len, device)?,
+            HostObs::State(rows, len) => Obs::state_from_rows(rows, b, len, device)?,
         };
         Ok(PolicyInput {
             obs,

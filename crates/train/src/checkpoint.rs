@@ -18,7 +18,9 @@
 //! `ModuleRecord::{into_bytes, from_bytes}` / `Module::try_load_record`. Module records keep
 //! each parameter's `ParamId`, which is what Adam's state is keyed by, so a loaded optimizer
 //! finds its moments. Version 1 stored burn's `OptimizerRecord` instead, which only a
-//! synchronous read can produce.
+//! synchronous read can produce. Version 2 policies may have read the `features` observation,
+//! which leaked the next symbol's detectable area; version 3 has the `state` observation and
+//! the config's `scenario` alone (no `env`).
 //!
 //! Resuming restores the weights, Adam, the counters, the curriculum and the trainer's RNG
 //! exactly. Environment episodes in flight are not saved: the resumed run starts fresh
@@ -44,9 +46,21 @@ use crate::{TrainConfig, TrainError, Trainer};
 /// The magic bytes every checkpoint starts with.
 pub const CHECKPOINT_MAGIC: &[u8; 8] = b"SIAMSCKP";
 /// The container format this build writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 2;
+pub const CHECKPOINT_VERSION: u32 = 3;
 const HEADER_LEN: usize = 28;
 const SECTIONS: [&[u8; 4]; 4] = [b"CONF", b"STAT", b"MODL", b"OPTM"];
+
+/// Why an older format version can no longer be read.
+fn retired_because(version: u32) -> &'static str {
+    match version {
+        1 => ": version 1 stored an optimizer record only a synchronous read can write",
+        2 => {
+            ": version 2 policies may have been trained on the removed `features` observation, \
+             which held the next symbol's detectable area (a leak of the mapping specification)"
+        }
+        _ => "",
+    }
+}
 
 /// FNV-1a, 64 bits.
 fn checksum(bytes: &[u8]) -> u64 {
@@ -102,6 +116,7 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Parts, TrainError> {
         return Err(TrainError::UnsupportedVersion {
             found: version,
             supported: CHECKPOINT_VERSION,
+            reason: retired_because(version),
         });
     }
     let len = u64_at(bytes, 12);

@@ -6,13 +6,13 @@
 //! JSON config is an error rather than a silently ignored setting.
 
 use serde::{Deserialize, Serialize};
-use siams_env::{Env, ObsMode, Space, TaskEnv, world_by_name};
+use siams_env::{Env, ObsMode, Scenario, Space, TaskEnv};
 use siams_ltl::Store;
 use siams_ltl::graph::Vocabulary;
-use siams_ltl::sample::Scenario;
 use siams_policy::{
     ActionHead, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig, PolicyConfig,
 };
+use siams_spec::{Holdout, SpecRanges, SpecRegion};
 
 use crate::TrainError;
 
@@ -127,6 +127,11 @@ pub struct TestConfig {
     pub greedy: bool,
     /// At most this many test episodes run side by side in one batched forward (64).
     pub parallel: usize,
+    /// Test at most this many tasks per level, a sample drawn afresh at each test from the
+    /// run's test stream; unset is the scenario's default (every task for nav1 and the arm, 24
+    /// for nav2, whose 1,956 tasks would make a literal level-6 test about 39,000 episodes).
+    /// The paper tests every task: this is the project's deviation for nav2.
+    pub tasks_per_level: Option<usize>,
 }
 
 impl Default for TestConfig {
@@ -138,7 +143,16 @@ impl Default for TestConfig {
             at_start: false,
             greedy: false,
             parallel: 64,
+            tasks_per_level: None,
         }
+    }
+}
+
+/// The test sample size per level [`TestConfig::tasks_per_level`] falls back to.
+pub fn default_test_tasks_per_level(scenario: Scenario) -> Option<usize> {
+    match scenario {
+        Scenario::Nav2 => Some(24),
+        Scenario::Nav1 | Scenario::Arm => None,
     }
 }
 
@@ -147,46 +161,48 @@ impl Default for TestConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TrainConfig {
-    /// The world: `nav` or `arm`.
-    pub env: String,
-    /// The curriculum scenario: `nav1`, `nav2` or `arm`.
-    pub scenario: String,
+    /// The scenario: `nav1`, `nav2` or `arm` (it decides the world, the propositions, the
+    /// curriculum and the defaults).
+    pub scenario: Scenario,
     /// The task-conditioning method (SIAMS).
     pub method: Method,
     /// The curriculum strategy (symbol).
     pub curriculum: CurriculumKind,
-    /// The observations (pixels, the paper's 80×60 camera).
+    /// The observations (pixels, the paper's 80×60 camera; or state, the world as numbers).
     pub obs: ObsMode,
     /// The run's seed: weights, environments, actions, shuffles and test seeds follow from it.
     pub seed: u64,
-    /// Stop after this many environment steps (40 M: the paper's navigation scenario 1;
-    /// scenario 2 used 50 M, the arm 30 M).
-    pub total_steps: u64,
+    /// Stop after this many environment steps; unset is the scenario's budget in the paper
+    /// (nav1 40 M, nav2 50 M, arm 30 M). A trainer's own config always has it set.
+    pub total_steps: Option<u64>,
     /// PPO's hyper-parameters.
     pub ppo: PpoConfig,
     /// The curriculum's tests.
     pub test: TestConfig,
     /// Threads stepping the environments natively (1; wasm always uses 1).
     pub threads: usize,
-    /// Which state-encoder layers FiLM modulates; unset is the paper's best per world (the
-    /// last layer for `nav`, all three for `arm`).
+    /// Which state-encoder layers FiLM modulates; unset is the scenario's default, the
+    /// paper's best (the last layer for navigation, all three for the arm).
     pub film_layers: Option<FilmLayers>,
+    /// The region of the spec space held out from training and the curriculum's tests (letters
+    /// θ ∈ [20°, 40°], cones θ ∈ [60°, 120°]); `null` trains on every spec.
+    pub holdout: Option<Holdout>,
 }
 
 impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {
-            env: "nav".into(),
-            scenario: "nav1".into(),
+            scenario: Scenario::Nav1,
             method: Method::Siams,
             curriculum: CurriculumKind::Symbol,
             obs: ObsMode::Pixels,
             seed: 0,
-            total_steps: 40_000_000,
+            total_steps: None,
             ppo: PpoConfig::default(),
             test: TestConfig::default(),
             threads: 1,
             film_layers: None,
+            holdout: Some(Holdout::default()),
         }
     }
 }
@@ -245,23 +261,46 @@ impl TrainConfig {
         if p.clip <= 0.0 {
             return Err(TrainError::config("ppo.clip", "must be positive (PPO's ε)"));
         }
-        world_by_name(&self.env)?;
-        Scenario::by_name(&self.scenario)
-            .map_err(|e| TrainError::config("scenario", e.to_string()))?;
+        if self.test.tasks_per_level == Some(0) {
+            return Err(TrainError::config(
+                "test.tasks_per_level",
+                "must be at least 1 (or unset for the scenario's default)",
+            ));
+        }
+        if let Some(holdout) = &self.holdout {
+            holdout
+                .validate(&SpecRanges::default())
+                .map_err(|e| TrainError::config("holdout", e.to_string()))?;
+        }
         Ok(())
     }
 
-    /// The scenario the config names.
-    pub fn scenario(&self) -> Result<Scenario, TrainError> {
-        Scenario::by_name(&self.scenario).map_err(|e| TrainError::config("scenario", e.to_string()))
+    /// The step budget: [`TrainConfig::total_steps`] or the scenario's paper budget.
+    pub fn step_budget(&self) -> u64 {
+        self.total_steps
+            .unwrap_or_else(|| self.scenario.paper_steps())
     }
 
-    /// One environment as the run builds them: the world joined to the scenario, specs sampled
-    /// at every reset (as the paper trains), the curriculum's first level as task source.
+    /// The tasks tested per level: [`TestConfig::tasks_per_level`] or the scenario's default
+    /// (`None`: every task).
+    pub fn test_tasks_per_level(&self) -> Option<usize> {
+        self.test
+            .tasks_per_level
+            .or_else(|| default_test_tasks_per_level(self.scenario))
+    }
+
+    /// Where training and the curriculum's tests draw specs: outside the held-out region.
+    pub fn training_region(&self) -> SpecRegion {
+        self.holdout.map_or(SpecRegion::All, SpecRegion::Outside)
+    }
+
+    /// One environment as the run builds them: the scenario's world and propositions, specs
+    /// sampled at every reset (as the paper trains) outside the held-out region, the
+    /// curriculum's first level as task source.
     pub fn make_env(&self) -> Result<TaskEnv, TrainError> {
-        let world = world_by_name(&self.env)?;
-        let mut env = TaskEnv::new(world, self.scenario()?, self.obs)?;
+        let mut env = TaskEnv::new(self.scenario, self.obs)?;
         env.set_spec_sampling(true);
+        env.set_spec_region(self.training_region())?;
         Ok(env)
     }
 
@@ -269,8 +308,11 @@ impl TrainConfig {
     /// in scenario order) over [`DEFAULT_PROP_SLOTS`] slots.
     pub fn vocabulary(&self, store: &mut Store) -> Result<Vocabulary, TrainError> {
         let props = self
-            .scenario()?
-            .propositions(store)
+            .scenario
+            .propositions()
+            .iter()
+            .map(|p| store.prop(p))
+            .collect::<Result<Vec<_>, _>>()
             .map_err(|e| TrainError::Formula(e.to_string()))?;
         Vocabulary::new(props, DEFAULT_PROP_SLOTS).map_err(|e| {
             TrainError::config(
@@ -286,7 +328,7 @@ impl TrainConfig {
         let env = self.make_env()?;
         let observation = match self.obs {
             ObsMode::Pixels => ObservationConfig::Pixels,
-            ObsMode::Features => ObservationConfig::Features {
+            ObsMode::State => ObservationConfig::State {
                 len: env.observation_space().len(),
             },
         };
@@ -298,10 +340,9 @@ impl TrainConfig {
                 init_log_std: 0.0,
             },
         };
-        let film_layers = self.film_layers.unwrap_or(match self.env.as_str() {
-            "arm" => FilmLayers::All,
-            _ => FilmLayers::Last,
-        });
+        let film_layers = self
+            .film_layers
+            .unwrap_or_else(|| FilmLayers::last(self.scenario.film_last_layers()));
         let mut store = Store::new();
         let vocab = self.vocabulary(&mut store)?;
         Ok(PolicyConfig {
@@ -332,27 +373,49 @@ mod tests {
         let json = serde_json::to_string(&c).unwrap();
         assert_eq!(serde_json::from_str::<TrainConfig>(&json).unwrap(), c);
         let partial: TrainConfig =
-            serde_json::from_str(r#"{"obs":"features","ppo":{"envs":4},"curriculum":"anti"}"#)
+            serde_json::from_str(r#"{"obs":"state","ppo":{"envs":4},"curriculum":"anti"}"#)
                 .unwrap();
         assert_eq!(partial.ppo.envs, 4);
         assert_eq!(partial.ppo.steps, 128);
         assert_eq!(partial.curriculum, CurriculumKind::Anti);
         assert!(serde_json::from_str::<TrainConfig>(r#"{"ppo":{"epoch":3}}"#).is_err());
+        assert_eq!(c.holdout, Some(Holdout::default()));
+        assert_eq!(c.test_tasks_per_level(), None);
+        let nav2 = TrainConfig {
+            scenario: Scenario::Nav2,
+            ..TrainConfig::default()
+        };
+        assert_eq!(nav2.test_tasks_per_level(), Some(24));
+    }
+
+    #[test]
+    fn a_config_naming_the_removed_features_observation_says_why() {
+        let err = serde_json::from_str::<TrainConfig>(r#"{"obs":"features"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("was removed") && err.contains("state"),
+            "{err}"
+        );
+        // The world now follows from the scenario alone.
+        let err = serde_json::from_str::<TrainConfig>(r#"{"env":"nav"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("env"), "{err}");
     }
 
     #[test]
     fn policy_follows_the_world() {
         let nav = TrainConfig {
-            obs: ObsMode::Features,
+            obs: ObsMode::State,
             ..TrainConfig::default()
         };
         let p = nav.policy_config().unwrap();
         assert_eq!(p.action, ActionHead::Categorical { n: 3 });
-        assert!(matches!(p.observation, ObservationConfig::Features { len } if len > 0));
+        assert!(matches!(p.observation, ObservationConfig::State { len } if len > 0));
         assert_eq!(p.vocab_size, 23);
         let arm = TrainConfig {
-            env: "arm".into(),
-            scenario: "arm".into(),
+            scenario: Scenario::Arm,
             ..TrainConfig::default()
         };
         let p = arm.policy_config().unwrap();
@@ -370,21 +433,23 @@ mod tests {
                 .to_string()
                 .contains("ppo.minibatch_size")
         );
+        let err = serde_json::from_str::<TrainConfig>(r#"{"scenario":"nav9"}"#).unwrap_err();
+        assert!(err.to_string().contains("nav9"), "{err}");
         let c = TrainConfig {
-            scenario: "nav9".into(),
+            holdout: Some(Holdout {
+                area_theta_deg: Some(siams_spec::Range::new(-90.0, 0.0)),
+                cone_theta_deg: None,
+            }),
             ..TrainConfig::default()
         };
-        assert!(c.validate().unwrap_err().to_string().contains("nav9"));
-        let c = TrainConfig {
-            env: "maze".into(),
-            ..TrainConfig::default()
-        };
-        assert!(c.validate().unwrap_err().to_string().contains("maze"));
-        // The arm world cannot host the navigation scenario's symbols.
-        let c = TrainConfig {
-            env: "arm".into(),
-            ..TrainConfig::default()
-        };
-        assert!(c.make_env().is_err());
+        assert!(c.validate().unwrap_err().to_string().contains("holdout"));
+        let mut c = TrainConfig::default();
+        c.test.tasks_per_level = Some(0);
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("test.tasks_per_level")
+        );
     }
 }

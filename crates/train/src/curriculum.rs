@@ -13,7 +13,9 @@
 
 use std::ops::RangeInclusive;
 
+use rand::Rng;
 use serde::{Deserialize, Serialize};
+use siams_env::{TaskEnv, TaskSource};
 
 use crate::CurriculumKind;
 
@@ -86,6 +88,33 @@ impl CurriculumState {
             CurriculumKind::Anti => self.level..=self.max_level,
             CurriculumKind::None => 1..=self.max_level,
         }
+    }
+
+    /// The task source of an environment's next episode: the active levels for Symbol and
+    /// None; for Anti, one task drawn uniformly among the tasks at or above the level (fixed
+    /// for that episode — the environment's sampler only draws at or below a level). An anti
+    /// pick made before the level drops is still inside the new, larger task set.
+    pub fn task_source(&self, env: &TaskEnv, rng: &mut impl Rng) -> TaskSource {
+        let fallback = TaskSource::Curriculum {
+            level: *self.active_levels().end(),
+        };
+        if self.kind != CurriculumKind::Anti {
+            return fallback;
+        }
+        let c = env.curriculum();
+        let count: usize = self.active_levels().map(|l| c.tasks(l).len()).sum();
+        if count == 0 {
+            return fallback;
+        }
+        let mut i = rng.random_range(0..count);
+        for l in self.active_levels() {
+            let tasks = c.tasks(l);
+            if i < tasks.len() {
+                return TaskSource::Fixed(tasks[i].formula);
+            }
+            i -= tasks.len();
+        }
+        fallback
     }
 
     /// The latest test, if any.

@@ -36,13 +36,15 @@ pub enum TrainError {
     /// A checkpoint written by a format version this build cannot read.
     #[error(
         "checkpoint format version {found} is not supported (this build reads version \
-         {supported}); retrain or convert it with the siams version that wrote it"
+         {supported}){reason}; retrain or convert it with the siams version that wrote it"
     )]
     UnsupportedVersion {
         /// The version the file declares.
         found: u32,
         /// The version this build reads.
         supported: u32,
+        /// Why that version is gone, when it is known (starts with `: `), else empty.
+        reason: &'static str,
     },
     /// The checkpoint ends early: it was cut off while being written or copied.
     #[error("truncated checkpoint: expected {expected} bytes, got {got}")]

@@ -7,30 +7,64 @@
 //!
 //! **Actions**: sampled from the policy by default, as LTL2Action evaluates
 //! (`argmax=False`); `greedy` takes the most likely action (the mean for Gaussian heads).
+//!
+//! **Seeds**: an episode's start (pose, and nothing else: its task is given) follows its job's
+//! reset seed; its specs are drawn by the runner from the job's own spec seed, in the region
+//! asked for, so starts and specs are two independent streams. An evaluation's streams are
+//! `episode_seed(seed ^ EVAL_STREAM, task, k)` and `episode_seed(spec_seed ^ SPEC_STREAM,
+//! task, k)`: neither replays a training episode (`episode_seed(seed, env, episode)`) nor a
+//! curriculum test's.
 
 use std::collections::HashMap;
 
+use burn::module::Module;
 use burn::tensor::Device;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use siams_env::{Env, ObsMode, TaskEnv, episode_seed};
 use siams_ltl::{Formula, Status};
 use siams_policy::ActorCritic;
-use siams_spec::{SPEC_DIM, SymbolSpec};
+use siams_spec::{SPEC_DIM, SpecRegion, SymbolSpec};
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
 use crate::rollout::{HostActions, read_batch};
 use crate::{TrainConfig, TrainError};
 
-/// Which specs the episodes use.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// XORed into an evaluation's seed for its episodes' starts.
+pub const EVAL_STREAM: u64 = 0xE7A1_5EED_E7A1_5EED;
+/// XORed into a spec seed for the specs the runner draws.
+pub const SPEC_STREAM: u64 = 0x5BEC_5EED_5BEC_5EED;
+/// The environment index of [`episode_seed`] that seeds a run's action noise.
+const NOISE_STREAM: u64 = u64::MAX;
+
+/// Where an evaluation's sampled specs come from, relative to the run's held-out region.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum SpecChoice {
-    /// Every spec drawn uniformly from the ranges at each reset (as the paper tests).
+pub enum EvalRegion {
+    /// The training distribution: outside the held-out region (everywhere without one).
     #[default]
-    Sampled,
-    /// These specs, by proposition name; the others keep the world's defaults.
-    Given(Vec<(String, SymbolSpec)>),
+    Training,
+    /// Only inside the held-out region: specs the policy never trained on.
+    Holdout,
+    /// Anywhere in the ranges.
+    All,
+}
+
+impl EvalRegion {
+    /// The region in spec space, for a run trained with `config`'s holdout. Asking for the
+    /// held-out region of a run without one is an error.
+    pub fn resolve(self, config: &TrainConfig) -> Result<SpecRegion, TrainError> {
+        match (self, config.holdout) {
+            (EvalRegion::Training, _) => Ok(config.training_region()),
+            (EvalRegion::Holdout, Some(h)) => Ok(SpecRegion::Inside(h)),
+            (EvalRegion::Holdout, None) => Err(TrainError::config(
+                "eval.region",
+                "the run held no specs out (its config's holdout is null)",
+            )),
+            (EvalRegion::All, _) => Ok(SpecRegion::All),
+        }
+    }
 }
 
 /// What [`evaluate`](crate::evaluate) runs.
@@ -39,12 +73,17 @@ pub enum SpecChoice {
 pub struct EvalConfig {
     /// The task formulas, in Spot syntax (empty: every curriculum task of the scenario).
     pub tasks: Vec<String>,
-    /// The specs.
-    pub specs: SpecChoice,
+    /// Specs fixed by proposition name; every other proposition's spec is drawn per episode.
+    pub fixed_specs: Vec<(String, SymbolSpec)>,
+    /// Where the drawn specs come from (the training distribution).
+    pub region: EvalRegion,
     /// Episodes per task (50, as the paper's Table 1).
     pub episodes: usize,
-    /// Task `i`'s episode `k` resets with `episode_seed(seed, i, k)`.
+    /// Task `i`'s episode `k` starts from `episode_seed(seed ^ EVAL_STREAM, i, k)`.
     pub seed: u64,
+    /// Task `i`'s episode `k` draws its specs from `episode_seed(spec_seed ^ SPEC_STREAM, i,
+    /// k)`.
+    pub spec_seed: u64,
     /// Act greedily instead of sampling.
     pub greedy: bool,
     /// Episodes run side by side.
@@ -55,9 +94,11 @@ impl Default for EvalConfig {
     fn default() -> Self {
         EvalConfig {
             tasks: Vec::new(),
-            specs: SpecChoice::Sampled,
+            fixed_specs: Vec::new(),
+            region: EvalRegion::Training,
             episodes: 50,
             seed: 1,
+            spec_seed: 1,
             greedy: false,
             parallel: 64,
         }
@@ -86,6 +127,12 @@ pub struct EvalReport {
     pub tasks: Vec<TaskEval>,
     /// The mean success rate over the tasks.
     pub mean_success: f32,
+    /// Where the drawn specs came from.
+    #[serde(default)]
+    pub region: EvalRegion,
+    /// The evaluation's seeds: starts, then specs.
+    #[serde(default)]
+    pub seeds: [u64; 2],
 }
 
 /// One episode to run.
@@ -93,8 +140,10 @@ pub struct EvalReport {
 pub(crate) struct EpisodeJob {
     /// The task formula (Spot syntax).
     pub task: String,
-    /// The reset seed.
+    /// The reset seed (the start).
     pub seed: u64,
+    /// The seed of the specs the runner draws for it.
+    pub spec_seed: u64,
 }
 
 /// How an episode went.
@@ -105,11 +154,20 @@ pub(crate) struct EpisodeOutcome {
     pub length: u32,
 }
 
+/// Which specs a run's episodes use.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Specs<'a> {
+    /// These, by proposition name.
+    pub fixed: &'a [(String, SymbolSpec)],
+    /// Every other one drawn from here with the job's spec seed.
+    pub region: SpecRegion,
+}
+
 /// How a run's episodes act.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RunSettings<'a> {
     /// Their specs.
-    pub specs: &'a SpecChoice,
+    pub specs: Specs<'a>,
     /// Greedy or sampled actions.
     pub greedy: bool,
     /// Episodes side by side.
@@ -140,12 +198,7 @@ impl EpisodeRunner {
         Ok(())
     }
 
-    fn start(
-        &mut self,
-        slot: usize,
-        job: &EpisodeJob,
-        specs: &SpecChoice,
-    ) -> Result<(), TrainError> {
+    fn start(&mut self, slot: usize, job: &EpisodeJob, specs: Specs<'_>) -> Result<(), TrainError> {
         let env = &mut self.envs[slot];
         let formula = match self.parsed[slot].get(&job.task) {
             Some(&f) => f,
@@ -156,14 +209,19 @@ impl EpisodeRunner {
             }
         };
         env.set_task_source(siams_env::TaskSource::Fixed(formula));
-        match specs {
-            SpecChoice::Sampled => env.set_spec_sampling(true),
-            SpecChoice::Given(given) => {
-                env.set_spec_sampling(false);
-                for (prop, spec) in given {
-                    env.set_spec(prop, *spec)?;
+        env.set_spec_sampling(false);
+        let mut spec_rng = ChaCha8Rng::seed_from_u64(job.spec_seed);
+        for i in 0..env.propositions().len() {
+            let prop = env.propositions()[i];
+            let name = env.store().prop_name(prop).to_owned();
+            let spec = match specs.fixed.iter().find(|(p, _)| *p == name) {
+                Some((_, spec)) => *spec,
+                None => {
+                    let kind = env.spec(&name)?.kind();
+                    env.ranges().sample_in(kind, &specs.region, &mut spec_rng)
                 }
-            }
+            };
+            env.set_spec(&name, spec)?;
         }
         env.reset(job.seed);
         Ok(())
@@ -203,7 +261,7 @@ impl EpisodeRunner {
         let obs_len = self.envs[0].observation_space().len();
         let max_symbols = model.config().max_symbols;
         let mut pixels: Vec<u8> = Vec::new();
-        let mut features: Vec<f32> = Vec::new();
+        let mut states: Vec<f32> = Vec::new();
         let mut spec_rows: Vec<[f32; SPEC_DIM]> = Vec::new();
         let mut next: Vec<Option<usize>> = Vec::new();
         let mut formulas: Vec<Formula> = Vec::new();
@@ -212,7 +270,7 @@ impl EpisodeRunner {
             active.clear();
             active.extend(slot_ids.iter().copied().filter(|&s| slots[s].is_some()));
             pixels.clear();
-            features.clear();
+            states.clear();
             spec_rows.clear();
             next.clear();
             formulas.clear();
@@ -220,7 +278,7 @@ impl EpisodeRunner {
                 let env = &self.envs[s];
                 match env.observation() {
                     siams_env::Obs::Pixels(p) => pixels.extend_from_slice(p),
-                    siams_env::Obs::Features(f) => features.extend_from_slice(f),
+                    siams_env::Obs::State(f) => states.extend_from_slice(f),
                 }
                 spec_rows.push(env.next_spec_vector());
                 next.push(env.next_symbol());
@@ -228,7 +286,7 @@ impl EpisodeRunner {
             }
             let obs = match config.obs {
                 ObsMode::Pixels => HostObs::Pixels(&pixels),
-                ObsMode::Features => HostObs::Features(&features, obs_len),
+                ObsMode::State => HostObs::State(&states, obs_len),
             };
             let input = space.input(
                 &HostBatch {
@@ -281,7 +339,7 @@ impl EpisodeRunner {
         s: usize,
         job: usize,
         jobs: &[EpisodeJob],
-        specs: &SpecChoice,
+        specs: Specs<'_>,
     ) -> Result<(), TrainError> {
         self.start(s, &jobs[job], specs)?;
         slots[s] = Some(job);
@@ -337,20 +395,109 @@ pub(crate) fn summarise(
     EvalReport {
         tasks,
         mean_success,
+        region: EvalRegion::Training,
+        seeds: [0, 0],
     }
 }
 
-/// The jobs for `per_task` episodes of each task: task `i`'s episode `k` resets with
-/// `episode_seed(seed, i, k)`.
-pub(crate) fn jobs_for(tasks: &[String], per_task: usize, seed: u64) -> Vec<EpisodeJob> {
+/// The jobs for `per_task` episodes of each task: task `i`'s episode `k` starts from
+/// `episode_seed(seed ^ EVAL_STREAM, i, k)` with specs from `episode_seed(spec_seed ^
+/// SPEC_STREAM, i, k)`.
+pub(crate) fn jobs_for(
+    tasks: &[String],
+    per_task: usize,
+    seed: u64,
+    spec_seed: u64,
+) -> Vec<EpisodeJob> {
     let mut jobs = Vec::with_capacity(tasks.len() * per_task);
     for (i, task) in tasks.iter().enumerate() {
         for k in 0..per_task {
             jobs.push(EpisodeJob {
                 task: task.clone(),
-                seed: episode_seed(seed, i as u64, k as u64),
+                seed: episode_seed(seed ^ EVAL_STREAM, i as u64, k as u64),
+                spec_seed: episode_seed(spec_seed ^ SPEC_STREAM, i as u64, k as u64),
             });
         }
     }
     jobs
+}
+
+/// Every curriculum task of `config`'s scenario, level by level, in Spot syntax.
+pub(crate) fn curriculum_tasks(config: &TrainConfig) -> Result<Vec<Vec<String>>, TrainError> {
+    let probe = config.make_env()?;
+    let c = probe.curriculum();
+    Ok((1..=c.max_level())
+        .map(|l| {
+            c.tasks(l)
+                .iter()
+                .map(|t| probe.store().display(t.formula).to_string())
+                .collect()
+        })
+        .collect())
+}
+
+/// Evaluates `policy` (any device; a plain copy runs on `Device::flex()`) in environments built
+/// from `config` on `eval`'s tasks (every curriculum task of the scenario when none are given).
+pub async fn evaluate(
+    policy: &ActorCritic,
+    config: &TrainConfig,
+    eval: &EvalConfig,
+) -> Result<EvalReport, TrainError> {
+    config.validate()?;
+    let mut space = TaskSpace::new(config)?;
+    let mut runner = EpisodeRunner::default();
+    let tasks = curriculum_tasks(config)?.concat();
+    let model = policy.valid();
+    let actor = Actor {
+        model: &model,
+        device: &Device::flex(),
+        space: &mut space,
+    };
+    run_eval(config, actor, &mut runner, &tasks, eval).await
+}
+
+/// Runs `eval` with `actor` (`curriculum` stands for every curriculum task when `eval` names
+/// none).
+pub(crate) async fn run_eval(
+    config: &TrainConfig,
+    actor: Actor<'_>,
+    runner: &mut EpisodeRunner,
+    curriculum: &[String],
+    eval: &EvalConfig,
+) -> Result<EvalReport, TrainError> {
+    if eval.episodes == 0 {
+        return Err(TrainError::config("eval.episodes", "must be at least 1"));
+    }
+    let tasks = if eval.tasks.is_empty() {
+        curriculum
+    } else {
+        &eval.tasks
+    };
+    let region = eval.region.resolve(config)?;
+    let known = config.scenario.propositions();
+    if let Some((name, _)) = eval.fixed_specs.iter().find(|(p, _)| !known.contains(p)) {
+        return Err(TrainError::config(
+            "eval.fixed_specs",
+            format!(
+                "`{name}` is not a proposition of scenario {} (it has: {})",
+                config.scenario,
+                known.join(", ")
+            ),
+        ));
+    }
+    let jobs = jobs_for(tasks, eval.episodes, eval.seed, eval.spec_seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(eval.seed ^ EVAL_STREAM, NOISE_STREAM, 0));
+    let settings = RunSettings {
+        specs: Specs {
+            fixed: &eval.fixed_specs,
+            region,
+        },
+        greedy: eval.greedy,
+        parallel: eval.parallel,
+    };
+    let outcomes = runner.run(config, actor, &jobs, settings, &mut rng).await?;
+    let mut report = summarise(tasks, &outcomes, eval.episodes);
+    report.region = eval.region;
+    report.seeds = [eval.seed, eval.spec_seed];
+    Ok(report)
 }

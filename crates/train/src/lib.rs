@@ -13,7 +13,7 @@
 //! use siams_train::{PpoConfig, TestConfig, TrainConfig, Trainer};
 //!
 //! let config = TrainConfig {
-//!     obs: ObsMode::Features,
+//!     obs: ObsMode::State,
 //!     ppo: PpoConfig { envs: 2, steps: 8, minibatch_size: 8, epochs: 1, ..PpoConfig::default() },
 //!     test: TestConfig { episodes_per_task: 1, every_updates: 0, ..TestConfig::default() },
 //!     ..TrainConfig::default()
@@ -40,9 +40,11 @@
 //! - **Logged losses** are means over all minibatches of the update (torch-ac); CleanRL logs
 //!   the last minibatch's.
 //! - **Tests** sample actions (LTL2Action's evaluation); `test.greedy` takes the mode.
-//!   Test episodes use the same seeds at every test, `episode_seed(seed ^ TEST_STREAM, task,
-//!   k)` with `task` the task's index in the whole curriculum, so successive tests compare
-//!   the policy on the same episodes.
+//!   Each test draws fresh episodes (starts and specs from a stream of its own, by test
+//!   index), so promotion is never judged again and again on the same 20 starts and specs.
+//!   Specs come from outside the held-out region ([`TrainConfig::holdout`]).
+//! - **Tests of nav2** run a fresh sample of 24 tasks per level ([`TestConfig::tasks_per_level`])
+//!   instead of all 1,956 tasks: the project's deviation from the paper, for time.
 //! - **Anti-curriculum** tasks are drawn among the tasks at or above the level by the
 //!   trainer, one episode ahead (the environment's own sampler only draws at or below).
 //!
@@ -79,15 +81,18 @@ mod rollout;
 mod trainer;
 
 pub use agent::Agent;
+pub use batch::{HostBatch, HostObs, Pool, TaskSpace};
 #[cfg(not(target_arch = "wasm32"))]
 pub use block::block_on;
 pub use block::now_or_never;
 pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
-pub use config::{CurriculumKind, PpoConfig, TestConfig, TrainConfig};
+pub use config::{
+    CurriculumKind, PpoConfig, TestConfig, TrainConfig, default_test_tasks_per_level,
+};
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use error::TrainError;
-pub use eval::{EvalConfig, EvalReport, SpecChoice, TaskEval};
-pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics, evaluate};
+pub use eval::{EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, TaskEval, evaluate};
+pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics};
 
 #[cfg(test)]
 mod tests;

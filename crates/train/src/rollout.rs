@@ -112,10 +112,10 @@ pub(crate) async fn read_floats(tensors: Vec<Tensor<1>>) -> Result<Vec<Vec<f32>>
 pub(crate) struct Rollout {
     pub steps: usize,
     pub envs: usize,
-    /// Observation length per sample (bytes for pixels, floats for features).
+    /// Observation length per sample (bytes for pixels, floats for states).
     pub obs_len: usize,
     pub pixels: Vec<u8>,
-    pub features: Vec<f32>,
+    pub states: Vec<f32>,
     pub specs: Vec<[f32; SPEC_DIM]>,
     pub next: Vec<Option<usize>>,
     pub formulas: Vec<Formula>,
@@ -146,7 +146,7 @@ impl Rollout {
             &mut self.advantages,
             &mut self.returns,
             &mut self.continuous,
-            &mut self.features,
+            &mut self.states,
         ] {
             v.clear();
         }
@@ -167,7 +167,7 @@ impl Rollout {
     /// allocations between minibatches).
     pub fn gather<'a>(&self, indices: &[usize], scratch: &'a mut Gathered) -> HostBatch<'a> {
         scratch.pixels.clear();
-        scratch.features.clear();
+        scratch.states.clear();
         scratch.specs.clear();
         scratch.next.clear();
         scratch.formulas.clear();
@@ -175,8 +175,8 @@ impl Rollout {
         for &i in indices {
             if self.pixels.is_empty() {
                 scratch
-                    .features
-                    .extend_from_slice(&self.features[i * len..(i + 1) * len]);
+                    .states
+                    .extend_from_slice(&self.states[i * len..(i + 1) * len]);
             } else {
                 scratch
                     .pixels
@@ -188,7 +188,7 @@ impl Rollout {
         }
         HostBatch {
             obs: if self.pixels.is_empty() {
-                HostObs::Features(&scratch.features, len)
+                HostObs::State(&scratch.states, len)
             } else {
                 HostObs::Pixels(&scratch.pixels)
             },
@@ -203,7 +203,7 @@ impl Rollout {
 #[derive(Default)]
 pub(crate) struct Gathered {
     pixels: Vec<u8>,
-    features: Vec<f32>,
+    states: Vec<f32>,
     specs: Vec<[f32; SPEC_DIM]>,
     next: Vec<Option<usize>>,
     formulas: Vec<Formula>,

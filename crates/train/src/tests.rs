@@ -2,7 +2,7 @@
 
 use burn::module::Module;
 use burn::tensor::Device;
-use siams_env::ObsMode;
+use siams_env::{ObsMode, Scenario};
 use siams_ltl::Store;
 use siams_policy::{GraphBatch, Method, Obs, PolicyInput, onehot_next, spec_tensor};
 
@@ -11,10 +11,10 @@ use crate::*;
 
 fn tiny(method: Method) -> TrainConfig {
     TrainConfig {
-        obs: ObsMode::Features,
+        obs: ObsMode::State,
         method,
         seed: 5,
-        total_steps: 64,
+        total_steps: Some(64),
         ppo: PpoConfig {
             envs: 2,
             steps: 8,
@@ -42,12 +42,12 @@ fn outputs(trainer: &Trainer) -> Vec<f32> {
         .parse("F(reach_redbox & F check_letter_left)")
         .unwrap();
     let len = match trainer.policy_config().observation {
-        siams_policy::ObservationConfig::Features { len } => len,
+        siams_policy::ObservationConfig::State { len } => len,
         siams_policy::ObservationConfig::Pixels => unreachable!(),
     };
     let rows: Vec<f32> = (0..2 * len).map(|i| (i as f32 * 0.37).sin()).collect();
     let input = PolicyInput {
-        obs: Obs::features_from_rows(&rows, 2, len, &device).unwrap(),
+        obs: Obs::state_from_rows(&rows, 2, len, &device).unwrap(),
         spec: spec_tensor(&[[0.1, -0.2, 0.3, 0.0, 0.5]; 2], &device).unwrap(),
         next_symbol: onehot_next(&[Some(1), Some(2)], 8, &device).unwrap(),
         tasks: GraphBatch::build(&store, &vocab, &[f, f], &device).unwrap(),
@@ -157,10 +157,15 @@ fn bad_checkpoints_say_what_is_wrong() {
         e,
         TrainError::UnsupportedVersion {
             found: 7,
-            supported: CHECKPOINT_VERSION
+            supported: CHECKPOINT_VERSION,
+            reason: "",
         }
     );
     assert!(e.to_string().contains("version 7"));
+    // A checkpoint from before the `state` observation says why it cannot be used.
+    version[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let e = err(&version).to_string();
+    assert!(e.contains("version 2") && e.contains("`features`"), "{e}");
 
     let mut flipped = good.clone();
     let mid = good.len() / 2;
@@ -231,15 +236,44 @@ fn evaluation_reports_every_task() {
     // The free function on the same policy and seeds gives the same report.
     let free = block_on(evaluate(t.policy(), t.config(), &eval)).unwrap();
     assert_eq!(free, report);
-    // Given specs and unknown propositions.
+    assert_eq!(report.seeds, [eval.seed, eval.spec_seed]);
+    // Fixed specs, other spec seeds and the held-out region change the episodes' specs only.
     let spec = siams_spec::SymbolSpec::Reach(siams_spec::ReachSpec {
         distance: siams_spec::REACH_DISTANCE,
     });
     let given = EvalConfig {
-        specs: SpecChoice::Given(vec![("reach_redbox".into(), spec)]),
+        fixed_specs: vec![("reach_redbox".into(), spec)],
         ..eval.clone()
     };
     t.evaluate_blocking(&given).unwrap();
+    let holdout = EvalConfig {
+        region: EvalRegion::Holdout,
+        ..eval.clone()
+    };
+    assert_eq!(
+        t.evaluate_blocking(&holdout).unwrap().region,
+        EvalRegion::Holdout
+    );
+    let cone = siams_spec::SymbolSpec::Cone(siams_spec::ConeSpec {
+        d: 0.4,
+        r_c: 0.1,
+        theta_deg: 0.0,
+        r_d: 0.15,
+    });
+    let bad_fixed = EvalConfig {
+        fixed_specs: vec![("check_letter_left".into(), cone)],
+        ..eval.clone()
+    };
+    assert!(
+        t.evaluate_blocking(&bad_fixed).is_err(),
+        "a cone for a letter"
+    );
+    let unknown_fixed = EvalConfig {
+        fixed_specs: vec![("read_meter".into(), cone)],
+        ..eval.clone()
+    };
+    let e = t.evaluate_blocking(&unknown_fixed).unwrap_err();
+    assert!(e.to_string().contains("read_meter"), "{e}");
     let unknown = EvalConfig {
         tasks: vec!["F open_door".into()],
         ..eval
@@ -273,8 +307,7 @@ fn anti_and_none_train_on_their_levels() {
 #[test]
 fn an_arm_run_steps_with_continuous_actions() {
     let config = TrainConfig {
-        env: "arm".into(),
-        scenario: "arm".into(),
+        scenario: Scenario::Arm,
         ..tiny(Method::Siams)
     };
     let mut t = Trainer::new(config).unwrap();
@@ -299,7 +332,7 @@ fn a_pixel_run_steps_and_tests() {
             parallel: 4,
             ..TestConfig::default()
         },
-        total_steps: 8,
+        total_steps: Some(8),
         ..tiny(Method::Siams)
     };
     let mut t = Trainer::new(config).unwrap();
@@ -316,17 +349,15 @@ fn a_trainer_can_move_to_another_thread() {
 }
 
 #[test]
-fn an_agent_acts_in_a_pixel_world_with_a_features_policy_and_refuses_other_worlds() {
+fn an_agent_acts_in_a_pixel_world_with_a_state_policy_and_refuses_other_worlds() {
     let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
     t.step_blocking().unwrap();
     let bytes = t.checkpoint_blocking().unwrap();
     let mut agent = Agent::from_checkpoint(&bytes, 3).unwrap();
     assert_eq!(agent.config(), t.config());
 
-    // The page's world view renders pixels; the features policy still reads features.
-    let world = siams_env::world_by_name("nav").unwrap();
-    let scenario = siams_ltl::sample::Scenario::by_name("nav1").unwrap();
-    let mut env = siams_env::TaskEnv::new(world, scenario, ObsMode::Pixels).unwrap();
+    // The page's world view renders pixels; the state policy still reads the state.
+    let mut env = siams_env::TaskEnv::new(Scenario::Nav1, ObsMode::Pixels).unwrap();
     env.set_formula("F reach_redbox").unwrap();
     siams_env::Env::reset(&mut env, 1);
     let mut actions = Vec::new();
@@ -343,12 +374,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_features_policy_and_refuses_other_world
     assert!(!actions.is_empty());
     // Sampled actions follow the agent's seed.
     let mut again = Agent::from_checkpoint(&bytes, 3).unwrap();
-    let mut env2 = siams_env::TaskEnv::new(
-        siams_env::world_by_name("nav").unwrap(),
-        siams_ltl::sample::Scenario::by_name("nav1").unwrap(),
-        ObsMode::Pixels,
-    )
-    .unwrap();
+    let mut env2 = siams_env::TaskEnv::new(Scenario::Nav1, ObsMode::Pixels).unwrap();
     env2.set_formula("F reach_redbox").unwrap();
     siams_env::Env::reset(&mut env2, 1);
     for a in &actions {
@@ -356,12 +382,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_features_policy_and_refuses_other_world
         siams_env::Env::step(&mut env2, a).unwrap();
     }
 
-    let mut arm = siams_env::TaskEnv::new(
-        siams_env::world_by_name("arm").unwrap(),
-        siams_ltl::sample::Scenario::by_name("arm").unwrap(),
-        ObsMode::Pixels,
-    )
-    .unwrap();
+    let mut arm = siams_env::TaskEnv::new(Scenario::Arm, ObsMode::Pixels).unwrap();
     let err = now_or_never(agent.act(&mut arm)).unwrap().unwrap_err();
     assert!(err.to_string().contains("nav scenario nav1"), "{err}");
     assert!(Agent::from_checkpoint(&bytes[..100], 0).is_err());

@@ -13,7 +13,9 @@
 //! burn initialises lazily and its seed is process-global, so two trainers built concurrently
 //! in one process may swap draws). Environment episodes follow `episode_seed(seed, env,
 //! episode)`; action noise, minibatch shuffles and anti-curriculum task picks come from one
-//! ChaCha8 stream seeded from `seed`; tests use `seed ^ TEST_STREAM` (see [`TEST_STREAM`]).
+//! ChaCha8 stream seeded from `seed`; test `i` has its own stream, `episode_seed(seed ^
+//! TEST_STREAM, TEST_INDEX_STREAM, i)`, so every test draws fresh starts, specs (outside the
+//! held-out region) and, for nav2, a fresh sample of tasks (see [`TEST_STREAM`]).
 //!
 //! [`Transaction::execute_async`]: burn::tensor::Transaction::execute_async
 
@@ -32,8 +34,8 @@ use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
 use crate::clip::clip_grad_norm;
 use crate::curriculum::{CurriculumState, TaskResult};
 use crate::eval::{
-    Actor, EpisodeJob, EpisodeRunner, EvalConfig, EvalReport, RunSettings, SpecChoice, jobs_for,
-    summarise,
+    Actor, EpisodeJob, EpisodeRunner, EvalConfig, EvalReport, RunSettings, SPEC_STREAM, Specs,
+    curriculum_tasks, run_eval,
 };
 use crate::gae::{explained_variance, gae};
 use crate::loss::{PpoInputs, ppo_loss};
@@ -43,6 +45,9 @@ use crate::{CurriculumKind, TrainConfig, TrainError};
 /// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
 /// tests never replay training episodes.
 pub const TEST_STREAM: u64 = 0x7E57_5EED_7E57_5EED;
+/// The environment index of [`episode_seed`] whose episodes seed each test's own stream (its
+/// episode index is the test's index).
+const TEST_INDEX_STREAM: u64 = u64::MAX - 2;
 /// The environment index of [`episode_seed`] that seeds the trainer's own RNG stream.
 const RNG_STREAM: u64 = u64::MAX;
 /// The environment index of [`episode_seed`] whose episodes seed a resumed run's batch.
@@ -90,6 +95,25 @@ pub struct UpdateMetrics {
     /// On updates that ran a test: every tested task's success.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tests: Option<Vec<TaskResult>>,
+}
+
+/// The means over an update's minibatches of PPO's losses and diagnostics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct UpdateLosses {
+    policy_loss: f32,
+    value_loss: f32,
+    entropy: f32,
+    approx_kl: f32,
+    clip_frac: f32,
+    grad_norm: f32,
+}
+
+/// What the episodes that ended during one rollout did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct EndedEpisodes {
+    count: usize,
+    return_sum: f32,
+    successes: usize,
 }
 
 /// The counters and RNG a checkpoint carries besides weights and the optimizer.
@@ -193,11 +217,12 @@ impl Trainer {
 
     /// [`Trainer::new_on`] whose environment batch is seeded with `env_seed`.
     pub(crate) fn build(
-        config: TrainConfig,
+        mut config: TrainConfig,
         env_seed: u64,
         device: Device,
     ) -> Result<Trainer, TrainError> {
         config.validate()?;
+        config.total_steps = Some(config.step_budget());
         let policy_config = config.policy_config()?;
         let infer_device = device.inner();
         let device = infer_device.clone().autodiff();
@@ -214,27 +239,11 @@ impl Trainer {
             probe.curriculum().max_level(),
             config.test.threshold,
         );
-        let tasks: Vec<Vec<String>> = (1..=probe.curriculum().max_level())
-            .map(|level| {
-                probe
-                    .curriculum()
-                    .tasks(level)
-                    .iter()
-                    .map(|t| probe.store().display(t.formula).to_string())
-                    .collect()
-            })
-            .collect();
+        let tasks = curriculum_tasks(&config)?;
         let action_space = probe.action_space();
         let obs_len = probe.observation_space().len();
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
-        let mut envs = Vec::with_capacity(config.ppo.envs);
-        for _ in 0..config.ppo.envs {
-            let mut env = config.make_env()?;
-            env.set_task_source(initial_source(&env, &curriculum, &mut rng));
-            envs.push(env);
-        }
-        let mut envs = VecEnv::new(envs, env_seed)?;
-        envs.set_threads(config.threads);
+        let envs = build_envs(&config, &curriculum, &mut rng, env_seed)?;
         Ok(Trainer {
             config,
             policy_config,
@@ -261,14 +270,7 @@ impl Trainer {
     /// curriculum's current task sources.
     pub(crate) fn reseed_envs(&mut self) -> Result<(), TrainError> {
         let env_seed = episode_seed(self.config.seed, RESUME_STREAM, self.updates);
-        let mut envs = Vec::with_capacity(self.config.ppo.envs);
-        for _ in 0..self.config.ppo.envs {
-            let mut env = self.config.make_env()?;
-            env.set_task_source(initial_source(&env, &self.curriculum, &mut self.rng));
-            envs.push(env);
-        }
-        self.envs = VecEnv::new(envs, env_seed)?;
-        self.envs.set_threads(self.config.threads);
+        self.envs = build_envs(&self.config, &self.curriculum, &mut self.rng, env_seed)?;
         self.space.forget(Pool::Train);
         Ok(())
     }
@@ -319,12 +321,12 @@ impl Trainer {
     /// Changes the run's step budget (a resumed run continues to the new budget). The
     /// learning-rate schedule, when annealed, follows the new budget from here on.
     pub fn set_total_steps(&mut self, total_steps: u64) {
-        self.config.total_steps = total_steps;
+        self.config.total_steps = Some(total_steps);
     }
 
     /// Whether the configured number of environment steps has been reached.
     pub fn done(&self) -> bool {
-        self.env_steps >= self.config.total_steps
+        self.env_steps >= self.config.step_budget()
     }
 
     /// One rollout and one PPO update, then a curriculum test when one is due (every
@@ -336,9 +338,9 @@ impl Trainer {
         }
         let started = Instant::now();
         let lr = self.learning_rate();
-        let (episodes, returns, successes) = self.collect().await?;
+        let ended = self.collect().await?;
         let rollout_seconds = started.elapsed().as_secs_f64();
-        let stats = self.update(lr).await?;
+        let losses = self.update(lr).await?;
         let update_seconds = started.elapsed().as_secs_f64() - rollout_seconds;
         let batch = self.rollout.len() as u64;
         self.updates += 1;
@@ -360,16 +362,16 @@ impl Trainer {
                 0.0
             },
             lr,
-            policy_loss: stats[0],
-            value_loss: stats[1],
-            entropy: stats[2],
-            approx_kl: stats[3],
-            clip_frac: stats[4],
-            grad_norm: stats[5],
+            policy_loss: losses.policy_loss,
+            value_loss: losses.value_loss,
+            entropy: losses.entropy,
+            approx_kl: losses.approx_kl,
+            clip_frac: losses.clip_frac,
+            grad_norm: losses.grad_norm,
             explained_variance: (!ev.is_nan()).then_some(ev),
-            episode_return: (episodes > 0).then(|| returns / episodes as f32),
-            episode_success: (episodes > 0).then(|| successes as f32 / episodes as f32),
-            episodes,
+            episode_return: (ended.count > 0).then(|| ended.return_sum / ended.count as f32),
+            episode_success: (ended.count > 0).then(|| ended.successes as f32 / ended.count as f32),
+            episodes: ended.count,
             rollout_seconds,
             update_seconds,
             tests,
@@ -389,15 +391,15 @@ impl Trainer {
         }
         let total = self
             .config
-            .total_steps
+            .step_budget()
             .div_ceil(p.batch_size() as u64)
             .max(1);
         let frac = 1.0 - (self.updates as f64 / total as f64);
         p.lr * frac.max(0.0)
     }
 
-    /// Fills the rollout buffer; returns (episodes ended, their return sum, successes).
-    async fn collect(&mut self) -> Result<(usize, f32, usize), TrainError> {
+    /// Fills the rollout buffer; returns what the episodes that ended during it did.
+    async fn collect(&mut self) -> Result<EndedEpisodes, TrainError> {
         let (steps, n) = (self.config.ppo.steps, self.config.ppo.envs);
         let model = self.model.valid();
         let dim = match self.action_space {
@@ -406,7 +408,7 @@ impl Trainer {
         };
         self.rollout.clear(steps, n, self.obs_len, dim);
         let max_symbols = self.policy_config.max_symbols;
-        let (mut episodes, mut return_sum, mut successes) = (0usize, 0.0f32, 0usize);
+        let mut ended_episodes = EndedEpisodes::default();
         let mut env_actions = Vec::with_capacity(n);
         for t in 0..steps {
             self.record_obs()?;
@@ -446,14 +448,14 @@ impl Trainer {
                 .map(|(a, b)| *a || *b)
                 .collect();
             for summary in self.envs.drain_finished() {
-                episodes += 1;
-                return_sum += summary.episode_return;
-                successes += usize::from(summary.success);
+                ended_episodes.count += 1;
+                ended_episodes.return_sum += summary.episode_return;
+                ended_episodes.successes += usize::from(summary.success);
             }
             if self.curriculum.kind == CurriculumKind::Anti {
                 for (e, &done) in ended.iter().enumerate() {
                     if done && let Some(env) = self.envs.env_mut(e) {
-                        let source = initial_source(env, &self.curriculum, &mut self.rng);
+                        let source = self.curriculum.task_source(env, &mut self.rng);
                         env.set_task_source(source);
                     }
                 }
@@ -466,7 +468,7 @@ impl Trainer {
             &HostBatch {
                 obs: match self.config.obs {
                     ObsMode::Pixels => HostObs::Pixels(self.envs.pixels()),
-                    ObsMode::Features => HostObs::Features(self.envs.features(), self.obs_len),
+                    ObsMode::State => HostObs::State(self.envs.states(), self.obs_len),
                 },
                 specs: &rows.0,
                 next: &rows.1,
@@ -489,7 +491,7 @@ impl Trainer {
         );
         self.rollout.advantages = adv;
         self.rollout.returns = ret;
-        Ok((episodes, return_sum, successes))
+        Ok(ended_episodes)
     }
 
     /// The spec vectors, next symbols and shared formulas of the batch's current episodes.
@@ -525,10 +527,7 @@ impl Trainer {
     fn record_obs(&mut self) -> Result<(), TrainError> {
         match self.config.obs {
             ObsMode::Pixels => self.rollout.pixels.extend_from_slice(self.envs.pixels()),
-            ObsMode::Features => self
-                .rollout
-                .features
-                .extend_from_slice(self.envs.features()),
+            ObsMode::State => self.rollout.states.extend_from_slice(self.envs.states()),
         }
         let (specs, next, formulas) = self.current_rows()?;
         self.rollout.specs.extend(specs);
@@ -537,9 +536,9 @@ impl Trainer {
         Ok(())
     }
 
-    /// `epochs` passes of minibatch PPO over the rollout; returns the mean of (policy loss,
-    /// value loss, entropy, approx KL, clip fraction, grad norm) over the minibatches.
-    async fn update(&mut self, lr: f64) -> Result<[f32; 6], TrainError> {
+    /// `epochs` passes of minibatch PPO over the rollout; returns the losses' means over the
+    /// minibatches.
+    async fn update(&mut self, lr: f64) -> Result<UpdateLosses, TrainError> {
         let p = self.config.ppo.clone();
         let n = self.rollout.len();
         let minibatch = p.minibatch_size.min(n).max(1);
@@ -612,38 +611,58 @@ impl Trainer {
             }
             count += 1;
         }
-        Ok(sums.map(|s| s / count.max(1) as f32))
+        let [
+            policy_loss,
+            value_loss,
+            entropy,
+            approx_kl,
+            clip_frac,
+            grad_norm,
+        ] = sums.map(|s| s / count.max(1) as f32);
+        Ok(UpdateLosses {
+            policy_loss,
+            value_loss,
+            entropy,
+            approx_kl,
+            clip_frac,
+            grad_norm,
+        })
     }
 
     /// Runs a curriculum test of the active levels' tasks, records it and applies the
     /// strategy's rule; returns every tested task's success.
     async fn test(&mut self) -> Result<Vec<TaskResult>, TrainError> {
         let per_task = self.config.test.episodes_per_task;
-        let base = self.config.seed ^ TEST_STREAM;
+        let test_index = self.curriculum.history.len() as u64;
+        // Each test has its own stream: fresh starts, specs and task samples every time.
+        let base = episode_seed(
+            self.config.seed ^ TEST_STREAM,
+            TEST_INDEX_STREAM,
+            test_index,
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(base, RNG_STREAM, 0));
         let mut tested: Vec<(String, usize)> = Vec::new();
         let mut jobs: Vec<EpisodeJob> = Vec::new();
         let mut global = 0u64;
+        let sample = self.config.test_tasks_per_level();
         for (i, level_tasks) in self.tasks.iter().enumerate() {
             let level = i + 1;
-            let active = self.curriculum.active_levels().contains(&level);
-            for task in level_tasks {
-                if active {
+            if self.curriculum.active_levels().contains(&level) {
+                for t in sample_tasks(level_tasks.len(), sample, &mut rng) {
+                    let task = &level_tasks[t];
                     tested.push((task.clone(), level));
+                    let index = global + t as u64;
                     for k in 0..per_task {
                         jobs.push(EpisodeJob {
                             task: task.clone(),
-                            seed: episode_seed(base, global, k as u64),
+                            seed: episode_seed(base, index, k as u64),
+                            spec_seed: episode_seed(base ^ SPEC_STREAM, index, k as u64),
                         });
                     }
                 }
-                global += 1;
             }
+            global += level_tasks.len() as u64;
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(
-            base,
-            RNG_STREAM,
-            self.curriculum.history.len() as u64,
-        ));
         let model = self.model.valid();
         let outcomes = self
             .runner
@@ -656,7 +675,10 @@ impl Trainer {
                 },
                 &jobs,
                 RunSettings {
-                    specs: &SpecChoice::Sampled,
+                    specs: Specs {
+                        fixed: &[],
+                        region: self.config.training_region(),
+                    },
                     greedy: self.config.test.greedy,
                     parallel: self.config.test.parallel,
                 },
@@ -701,22 +723,14 @@ impl Trainer {
     /// Evaluates the current policy on `eval`'s tasks (every curriculum task when none are
     /// given).
     pub async fn evaluate(&mut self, eval: &EvalConfig) -> Result<EvalReport, TrainError> {
-        let tasks = if eval.tasks.is_empty() {
-            self.tasks.iter().flatten().cloned().collect()
-        } else {
-            eval.tasks.clone()
-        };
+        let tasks = self.tasks.concat();
         let model = self.model.valid();
-        run_eval(
-            &self.config,
-            &model,
-            &self.infer_device,
-            &mut self.space,
-            &mut self.runner,
-            &tasks,
-            eval,
-        )
-        .await
+        let actor = Actor {
+            model: &model,
+            device: &self.infer_device,
+            space: &mut self.space,
+        };
+        run_eval(&self.config, actor, &mut self.runner, &tasks, eval).await
     }
 
     /// [`Trainer::evaluate`], blocking on the future (native only).
@@ -726,119 +740,50 @@ impl Trainer {
     }
 }
 
-/// Evaluates `policy` (any device; a plain copy runs on `Device::flex()`) in environments built
-/// from `config` on `eval`'s tasks (every curriculum task of the scenario when none are given).
-pub async fn evaluate(
-    policy: &ActorCritic,
-    config: &TrainConfig,
-    eval: &EvalConfig,
-) -> Result<EvalReport, TrainError> {
-    config.validate()?;
-    let mut space = TaskSpace::new(config)?;
-    let mut runner = EpisodeRunner::default();
-    let tasks = if eval.tasks.is_empty() {
-        let probe = config.make_env()?;
-        let c = probe.curriculum();
-        (1..=c.max_level())
-            .flat_map(|l| c.tasks(l).iter())
-            .map(|t| probe.store().display(t.formula).to_string())
-            .collect()
-    } else {
-        eval.tasks.clone()
-    };
-    let model = policy.valid();
-    run_eval(
-        config,
-        &model,
-        &Device::flex(),
-        &mut space,
-        &mut runner,
-        &tasks,
-        eval,
-    )
-    .await
-}
-
-async fn run_eval(
-    config: &TrainConfig,
-    model: &ActorCritic,
-    device: &Device,
-    space: &mut TaskSpace,
-    runner: &mut EpisodeRunner,
-    tasks: &[String],
-    eval: &EvalConfig,
-) -> Result<EvalReport, TrainError> {
-    if eval.episodes == 0 {
-        return Err(TrainError::config("eval.episodes", "must be at least 1"));
-    }
-    let jobs = jobs_for(tasks, eval.episodes, eval.seed);
-    let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(eval.seed, RNG_STREAM, 0));
-    let outcomes = runner
-        .run(
-            config,
-            Actor {
-                model,
-                device,
-                space,
-            },
-            &jobs,
-            RunSettings {
-                specs: &eval.specs,
-                greedy: eval.greedy,
-                parallel: eval.parallel,
-            },
-            &mut rng,
-        )
-        .await?;
-    Ok(summarise(tasks, &outcomes, eval.episodes))
-}
-
 /// Observation rows `base..base + n` of the rollout.
 fn step_obs(r: &Rollout, base: usize, n: usize) -> HostObs<'_> {
     let len = r.obs_len;
     if r.pixels.is_empty() {
-        HostObs::Features(&r.features[base * len..(base + n) * len], len)
+        HostObs::State(&r.states[base * len..(base + n) * len], len)
     } else {
         HostObs::Pixels(&r.pixels[base * len..(base + n) * len])
     }
 }
 
-/// The task source of an environment's next episode under `curriculum`: the curriculum's
-/// levels for Symbol and None; for Anti, one task drawn uniformly among the tasks at or
-/// above the level (fixed for that episode — the environment's sampler only draws at or
-/// below a level). An anti pick made before the level drops is still inside the new, larger
-/// task set.
-fn initial_source(
-    env: &siams_env::TaskEnv,
+/// The training batch: `config.ppo.envs` environments, each pointed at `curriculum`'s tasks,
+/// seeded with `env_seed`, stepping on `config.threads` threads.
+fn build_envs(
+    config: &TrainConfig,
     curriculum: &CurriculumState,
     rng: &mut ChaCha8Rng,
-) -> TaskSource {
-    match curriculum.kind {
-        CurriculumKind::Symbol | CurriculumKind::None => TaskSource::Curriculum {
-            level: *curriculum.active_levels().end(),
-        },
-        CurriculumKind::Anti => {
-            let c = env.curriculum();
-            let levels = curriculum.active_levels();
-            let count: usize = levels.clone().map(|l| c.tasks(l).len()).sum();
-            if count == 0 {
-                return TaskSource::Curriculum {
-                    level: curriculum.level,
-                };
-            }
-            let mut i = rng.random_range(0..count);
-            for l in levels {
-                let tasks = c.tasks(l);
-                if i < tasks.len() {
-                    return TaskSource::Fixed(tasks[i].formula);
-                }
-                i -= tasks.len();
-            }
-            TaskSource::Curriculum {
-                level: curriculum.level,
-            }
-        }
+    env_seed: u64,
+) -> Result<VecEnv, TrainError> {
+    let mut envs = Vec::with_capacity(config.ppo.envs);
+    for _ in 0..config.ppo.envs {
+        let mut env = config.make_env()?;
+        env.set_task_source(curriculum.task_source(&env, rng));
+        envs.push(env);
     }
+    let mut envs = VecEnv::new(envs, env_seed)?;
+    envs.set_threads(config.threads);
+    Ok(envs)
+}
+
+/// The indices of the tasks a test runs among `count`: all of them, or (with `limit` below
+/// `count`) `limit` distinct ones drawn uniformly from `rng`, in ascending order.
+fn sample_tasks(count: usize, limit: Option<usize>, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut all: Vec<usize> = (0..count).collect();
+    let Some(limit) = limit.filter(|&l| l < count) else {
+        return all;
+    };
+    // A partial Fisher–Yates: the first `limit` places get a uniform sample.
+    for i in 0..limit {
+        let j = rng.random_range(i..count);
+        all.swap(i, j);
+    }
+    all.truncate(limit);
+    all.sort_unstable();
+    all
 }
 
 /// Fisher–Yates with the trainer's RNG.

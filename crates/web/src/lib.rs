@@ -212,9 +212,7 @@ impl WorldView {
     /// on an unknown name.
     #[wasm_bindgen(constructor)]
     pub fn new(scenario: &str) -> Result<WorldView, JsError> {
-        let env = world::world_of(scenario)
-            .ok_or_else(|| JsError::new(&format!("there is no scenario `{scenario}`")))?;
-        WorldSession::new(env, scenario)
+        WorldSession::new(scenario)
             .map(|session| WorldView { session })
             .map_err(|e| JsError::new(&e))
     }

@@ -137,7 +137,7 @@ impl TrainSession {
         if self.trainer.done() {
             return Err(format!(
                 "the run reached its {} steps: raise the step budget to go on",
-                self.trainer.config().total_steps
+                self.trainer.config().step_budget()
             ));
         }
         let metrics = self.trainer.step().await.map_err(|e| e.to_string())?;
@@ -212,8 +212,8 @@ pub(crate) mod tests {
     use super::*;
     use siams_train::block_on;
 
-    /// A small features run whose second update tests the curriculum.
-    pub(crate) const TINY: &str = r#"{"obs": "features", "seed": 2, "total_steps": 48,
+    /// A small state run whose second update tests the curriculum.
+    pub(crate) const TINY: &str = r#"{"obs": "state", "seed": 2, "total_steps": 48,
         "ppo": {"envs": 2, "steps": 8, "minibatch_size": 8, "epochs": 1},
         "test": {"episodes_per_task": 1, "every_updates": 2, "parallel": 4}}"#;
 

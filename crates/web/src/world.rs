@@ -16,16 +16,12 @@
 
 use glam::Vec2;
 use serde::Serialize;
-use siams_env::{Action, Env, EnvError, ObsMode, TaskEnv, target_of, world_by_name};
+use siams_env::{Action, Env, EnvError, ObsMode, Scenario, TaskEnv, target_of};
 use siams_ltl::Status;
-use siams_ltl::sample::Scenario;
 use siams_policy::Method;
 use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
 use siams_train::{Agent, now_or_never};
-
-/// The scenarios the page offers, with the world each runs in.
-pub const SCENARIOS: [(&str, &str); 3] = [("nav1", "nav"), ("nav2", "nav"), ("arm", "arm")];
 
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
 pub const RIM_GRAB: f32 = 0.2;
@@ -64,7 +60,6 @@ pub fn explore_ranges() -> SpecRanges {
 /// One environment as the page plays it.
 pub struct WorldSession {
     env: TaskEnv,
-    env_name: &'static str,
     seed: u64,
     paper_ranges: bool,
     last_reward: Option<f32>,
@@ -104,7 +99,7 @@ pub struct WorldState {
     /// The world: `nav` or `arm`.
     pub env: &'static str,
     /// The scenario: `nav1`, `nav2` or `arm`.
-    pub scenario: String,
+    pub scenario: Scenario,
     /// The episode's seed.
     pub seed: u64,
     /// Steps taken in this episode.
@@ -151,7 +146,7 @@ pub struct PolicyInfo {
     /// The observations it reads.
     pub obs: ObsMode,
     /// The curriculum scenario it was trained on.
-    pub scenario: String,
+    pub scenario: Scenario,
 }
 
 /// The result of one key press or step.
@@ -164,16 +159,13 @@ pub struct StepReport {
 }
 
 impl WorldSession {
-    /// The world `env` (`nav` or `arm`) with `scenario`'s propositions (`nav1`, `nav2`, `arm`),
-    /// reset with seed 0.
-    pub fn new(env: &str, scenario: &str) -> Result<Self, String> {
-        let world = world_by_name(env).map_err(|e| e.to_string())?;
-        let env_name = world.name();
-        let scenario = Scenario::by_name(scenario).map_err(|e| e.to_string())?;
-        let env = TaskEnv::new(world, scenario, ObsMode::Pixels).map_err(|e| e.to_string())?;
+    /// The world of `scenario` (`nav1`, `nav2` or `arm`) with its propositions, reset with
+    /// seed 0; an unknown name is an error.
+    pub fn new(scenario: &str) -> Result<Self, String> {
+        let scenario: Scenario = scenario.parse().map_err(|e: EnvError| e.to_string())?;
+        let env = TaskEnv::new(scenario, ObsMode::Pixels).map_err(|e| e.to_string())?;
         let mut session = WorldSession {
             env,
-            env_name,
             seed: 0,
             paper_ranges: true,
             last_reward: None,
@@ -199,19 +191,16 @@ impl WorldSession {
             .iter()
             .map(|p| store.prop_name(p).to_owned())
             .collect();
-        let fits = |name: &str| {
-            Scenario::by_name(name).is_ok_and(|s| {
-                names
-                    .iter()
-                    .all(|n| s.symbols.iter().any(|e| &e.proposition == n))
-            })
+        let fits = |s: &Scenario| {
+            let props = s.propositions();
+            names.iter().all(|n| props.contains(n))
         };
-        let preferred = SCENARIOS.iter().find(|(s, _)| *s == preferred);
+        let preferred = Scenario::ALL.into_iter().find(|s| s.name() == preferred);
         preferred
             .into_iter()
-            .chain(SCENARIOS.iter())
-            .find(|(s, _)| fits(s))
-            .map(|(s, _)| *s)
+            .chain(Scenario::ALL)
+            .find(fits)
+            .map(Scenario::name)
     }
 
     /// Sets the task to `text` and restarts the episode with the current seed. A formula that
@@ -231,7 +220,7 @@ impl WorldSession {
 
     /// The action a key stands for in this world (see the module docs), if any.
     pub fn action_for_key(&self, key: &str) -> Option<Action> {
-        match (self.env_name, key) {
+        match (self.env.scenario().world_name(), key) {
             ("nav", "ArrowLeft") => Some(Action::Discrete(0)),
             ("nav", "ArrowRight") => Some(Action::Discrete(1)),
             ("nav", "ArrowUp") => Some(Action::Discrete(2)),
@@ -272,7 +261,7 @@ impl WorldSession {
         let action = self.action_for_key(key).ok_or_else(|| {
             format!(
                 "the key `{key}` does nothing in the {} world",
-                self.env_name
+                self.env.scenario().world_name()
             )
         })?;
         self.step(action)
@@ -299,7 +288,7 @@ impl WorldSession {
         let info = PolicyInfo {
             method: c.method,
             obs: c.obs,
-            scenario: c.scenario.clone(),
+            scenario: c.scenario,
         };
         let greedy = self.agent.as_ref().is_some_and(Agent::greedy);
         self.agent = Some(agent);
@@ -445,7 +434,7 @@ impl WorldSession {
         let areas = env
             .bindings()
             .iter()
-            .zip(&env.scenario().symbols)
+            .zip(env.scenario().symbols())
             .filter_map(|(b, entry)| {
                 let target = target_of(&b.anchor, &b.spec)?;
                 let (anchor, anchor_direction, planar) = match &b.anchor {
@@ -467,7 +456,7 @@ impl WorldSession {
                 };
                 Some(AreaState {
                     proposition: store.prop_name(b.prop).to_owned(),
-                    symbol: entry.symbol.clone(),
+                    symbol: entry.symbol.to_owned(),
                     spec: b.spec,
                     centre,
                     radius: target.radius,
@@ -487,8 +476,8 @@ impl WorldSession {
         };
         let view = world.top_view();
         WorldState {
-            env: self.env_name,
-            scenario: env.scenario().name.clone(),
+            env: env.scenario().world_name(),
+            scenario: env.scenario(),
             seed: self.seed,
             steps: env.steps(),
             max_steps: env.max_steps(),
@@ -535,41 +524,5 @@ impl WorldSession {
                 "`{proposition}` has no detectable area to drag (only letter areas move)"
             )),
         }
-    }
-}
-
-/// The world a scenario runs in.
-pub fn world_of(scenario: &str) -> Option<&'static str> {
-    SCENARIOS
-        .iter()
-        .find(|(s, _)| *s == scenario)
-        .map(|(_, w)| *w)
-}
-
-#[cfg(test)]
-mod generate {
-    use super::*;
-    #[test]
-    fn gen_path() {
-        let mut s = WorldSession::new("nav", "nav1").unwrap();
-        s.set_formula("F check_letter_left").unwrap();
-        s.reset(1);
-        let mut keys = Vec::new();
-        loop {
-            let r = s.autopilot().unwrap();
-            keys.push(match r.action {
-                Action::Discrete(0) => "ArrowLeft",
-                Action::Discrete(1) => "ArrowRight",
-                _ => "ArrowUp",
-            });
-            if r.state.done {
-                println!("status {:?} steps {}", r.state.status, r.state.steps);
-                break;
-            }
-        }
-        println!("KEYS {}", serde_json::to_string(&keys).unwrap());
-        let mut s = WorldSession::new("nav", "nav1").unwrap();
-        s.reset(3);
-        println!("CHECKSUM {}", s.camera_checksum());
     }
 }

@@ -16,7 +16,7 @@ fn fixture() -> Value {
 }
 
 fn nav() -> WorldSession {
-    WorldSession::new("nav", "nav1").unwrap()
+    WorldSession::new("nav1").unwrap()
 }
 
 fn area(s: &WorldSession, proposition: &str) -> crate::world::AreaState {
@@ -44,7 +44,7 @@ fn replay(s: &mut WorldSession, f: &Value) -> Status {
 #[test]
 fn the_fixture_path_satisfies_the_task_and_not_after_the_area_moves() {
     let f = fixture();
-    let mut s = WorldSession::new("nav", f["scenario"].as_str().unwrap()).unwrap();
+    let mut s = WorldSession::new(f["scenario"].as_str().unwrap()).unwrap();
     s.set_formula(f["formula"].as_str().unwrap()).unwrap();
     assert_eq!(replay(&mut s, &f), Status::True);
     let state = s.state();
@@ -82,7 +82,7 @@ fn keys_map_to_each_worlds_actions() {
     assert_eq!(s.action_for_key("ArrowRight"), Some(Action::Discrete(1)));
     assert_eq!(s.action_for_key("ArrowUp"), Some(Action::Discrete(2)));
     assert_eq!(s.action_for_key("w"), None);
-    let arm = WorldSession::new("arm", "arm").unwrap();
+    let arm = WorldSession::new("arm").unwrap();
     assert_eq!(
         arm.action_for_key("W"),
         Some(Action::Continuous([0.0, 1.0, 0.0]))
@@ -202,7 +202,7 @@ fn the_rim_changes_the_radius_only_outside_the_paper_ranges() {
 
 #[test]
 fn the_arm_world_reports_cones_in_three_dimensions() {
-    let mut s = WorldSession::new("arm", "arm").unwrap();
+    let mut s = WorldSession::new("arm").unwrap();
     s.set_formula("F(read_meter & F check_rust_valve)").unwrap();
     let state = s.state();
     assert_eq!(state.agent.len(), 3);
@@ -242,7 +242,7 @@ fn formulas_find_the_scenario_that_has_their_propositions() {
     assert_eq!(WorldSession::scenario_for("F (", "nav1"), None);
 }
 
-/// A checkpoint of a tiny navigation-scenario-1 run (features).
+/// A checkpoint of a tiny navigation-scenario-1 run (state).
 fn nav1_checkpoint() -> Vec<u8> {
     let config = serde_json::from_str(crate::train::tests::TINY).unwrap();
     let mut trainer = siams_train::Trainer::new(config).unwrap();
@@ -259,8 +259,8 @@ fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
     assert!(err.contains("no policy"), "{err}");
     let info = s.set_policy(&bytes, 1).unwrap();
     assert_eq!(
-        (info.scenario.as_str(), info.obs),
-        ("nav1", siams_env::ObsMode::Features)
+        (info.scenario.name(), info.obs),
+        ("nav1", siams_env::ObsMode::State)
     );
     let start = s.state();
     let mut moved = false;
@@ -284,7 +284,7 @@ fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
 #[test]
 fn a_policy_of_another_world_or_a_bad_file_is_refused_and_the_old_one_stays() {
     let bytes = nav1_checkpoint();
-    let mut arm = WorldSession::new("arm", "arm").unwrap();
+    let mut arm = WorldSession::new("arm").unwrap();
     let err = arm.set_policy(&bytes, 0).unwrap_err();
     assert!(err.contains("nav scenario nav1"), "{err}");
     let mut s = nav();

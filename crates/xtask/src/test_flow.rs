@@ -20,6 +20,8 @@ struct Step {
 enum Action {
     /// `cargo` with these space-separated arguments, in the workspace root.
     Cargo(&'static str),
+    /// `cargo` with these arguments and these environment variables set.
+    CargoWithEnv(&'static str, &'static [(&'static str, &'static str)]),
     /// The release page build into `dist/` (see [`page::build_release`]).
     PageBuild,
     /// The Playwright tests against `dist/` (see [`browser_tests`]).
@@ -46,6 +48,13 @@ const STEPS: &[Step] = &[
         )),
     },
     Step {
+        name: "docs (cargo doc, warnings denied)",
+        action: Action::CargoWithEnv(
+            "doc --workspace --no-deps",
+            &[("RUSTDOCFLAGS", "-D warnings")],
+        ),
+    },
+    Step {
         name: "cargo test",
         action: Action::Cargo("test --workspace"),
     },
@@ -63,9 +72,12 @@ impl Action {
     /// Runs the action.
     fn run(&self, shell: &Shell) -> Result<()> {
         match self {
-            Action::Cargo(args) => {
+            Action::Cargo(args) => Action::CargoWithEnv(args, &[]).run(shell),
+            Action::CargoWithEnv(args, env) => {
                 let args: Vec<&str> = args.split_whitespace().collect();
-                shell.run(&mut shell.cmd("cargo", &args))
+                let mut cmd = shell.cmd("cargo", &args);
+                cmd.envs(env.iter().copied());
+                shell.run(&mut cmd)
             }
             Action::PageBuild => page::build_release(shell).map(drop),
             Action::BrowserTests => browser_tests(shell),

@@ -1,7 +1,7 @@
 //! `siams bench env`: environment steps per second, rendering and the taskable wrapper
 //! included.
 //!
-//! For each world (`nav`, `arm`) and observation mode (`pixels`, `features`), a [`VecEnv`] of
+//! For each world (`nav`, `arm`) and observation mode (`pixels`, `state`), a [`VecEnv`] of
 //! 1 environment on 1 thread, of [`BATCH_ENVS`] environments on 1 thread, and of
 //! [`BATCH_ENVS`] on every core, steps under a uniformly random policy with auto-reset. Each
 //! environment runs the task [`NAV_TASK`] or [`ARM_TASK`] with specs sampled at every reset, as
@@ -15,8 +15,7 @@ use anyhow::Result;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use siams_env::{Action, ObsMode, Space, TaskEnv, VecEnv, world_by_name};
-use siams_ltl::sample::Scenario;
+use siams_env::{Action, ObsMode, Scenario, Space, TaskEnv, VecEnv};
 
 use super::{BenchConfig, measure, rate, thousands};
 
@@ -68,12 +67,12 @@ pub fn run_env(config: &BenchConfig) -> Result<Vec<EnvMeasurement>> {
     config.check()?;
     let mut out = Vec::new();
     for (env, scenario, task) in [
-        ("nav", Scenario::navigation_1(), NAV_TASK),
-        ("arm", Scenario::arm(), ARM_TASK),
+        ("nav", Scenario::Nav1, NAV_TASK),
+        ("arm", Scenario::Arm, ARM_TASK),
     ] {
-        for obs in [ObsMode::Pixels, ObsMode::Features] {
+        for obs in [ObsMode::Pixels, ObsMode::State] {
             for (envs, threads) in shapes() {
-                let mut batch = batch(env, &scenario, task, obs, envs, config.seed)?;
+                let mut batch = batch(scenario, task, obs, envs, config.seed)?;
                 batch.set_threads(threads);
                 let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
                 let space = batch
@@ -108,18 +107,11 @@ pub fn run_env(config: &BenchConfig) -> Result<Vec<EnvMeasurement>> {
     Ok(out)
 }
 
-/// `envs` environments of world `env` running `task` with sampled specs.
-fn batch(
-    env: &str,
-    scenario: &Scenario,
-    task: &str,
-    obs: ObsMode,
-    envs: usize,
-    seed: u64,
-) -> Result<VecEnv> {
+/// `envs` environments of `scenario` running `task` with sampled specs.
+fn batch(scenario: Scenario, task: &str, obs: ObsMode, envs: usize, seed: u64) -> Result<VecEnv> {
     let mut list = Vec::with_capacity(envs);
     for _ in 0..envs {
-        let mut e = TaskEnv::new(world_by_name(env)?, scenario.clone(), obs)?;
+        let mut e = TaskEnv::new(scenario, obs)?;
         e.set_formula(task)?;
         e.set_spec_sampling(true);
         list.push(e);
@@ -179,7 +171,7 @@ mod tests {
                 ["bench", "env", "envs", "obs", "steps_per_s", "threads"]
             );
             assert_eq!(json["bench"], "env");
-            assert!(json["obs"] == "pixels" || json["obs"] == "features");
+            assert!(json["obs"] == "pixels" || json["obs"] == "state");
         }
         assert_eq!(table(&measurements).lines().count(), measurements.len() + 1);
     }

@@ -2,14 +2,14 @@
 //!
 //! `ppo_update`: samples per second of one full PPO update — the default batch of 2048 samples
 //! (16 environments × 128 steps), 4 epochs of minibatches of 256 — divided into 2048: SIAMS on
-//! navigation scenario 1 with the symbol curriculum, for pixels and features. Only the update
+//! navigation scenario 1 with the symbol curriculum, for pixels and states. Only the update
 //! is timed (its rollout and the curriculum tests are not; tests are off).
 //!
 //! `forward`: observations per second through one policy forward without gradients, at batch
-//! sizes [`FORWARD_BATCHES`], for pixels and features. Each timed forward builds the batch's
-//! input from host buffers (observation tensors, spec vectors, one-hot next symbols and the
-//! deduplicated formula graphs), runs the network, and reads the action distribution and value
-//! back, as a rollout step does. The observations are real ones from navigation resets, and the
+//! sizes [`FORWARD_BATCHES`], for pixels and states. Each timed forward builds the batch's
+//! input from host buffers through the trainer's own path ([`TaskSpace::input`]: observation
+//! tensors, spec vectors, one-hot next symbols and the deduplicated formula graphs), runs the
+//! network, and reads the action distribution and value back, as a rollout step does. The observations are real ones from navigation resets, and the
 //! formulas are drawn from navigation scenario 1's curriculum (all levels), seeded.
 
 use std::time::{Duration, Instant};
@@ -19,16 +19,10 @@ use burn::tensor::Device;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use siams_env::{Env, Obs as EnvObs, ObsMode, TaskEnv, TaskSource, world_by_name};
-use siams_ltl::graph::Vocabulary;
-use siams_ltl::sample::{Curriculum, Scenario};
-use siams_ltl::{Formula, Store};
-use siams_policy::{
-    ActorCritic, DEFAULT_PROP_SLOTS, DistParams, GraphBatch, Method, Obs, ObservationConfig,
-    PolicyConfig, PolicyInput, onehot_next, spec_tensor,
-};
-
-use siams_train::{TestConfig, TrainConfig, Trainer};
+use siams_env::{Env, Obs as EnvObs, ObsMode, TaskSource};
+use siams_ltl::Formula;
+use siams_policy::{ActorCritic, DistParams, Method};
+use siams_train::{HostBatch, HostObs, TaskSpace, TestConfig, TrainConfig, Trainer};
 
 use super::{BenchConfig, measure, rate, thousands};
 
@@ -69,7 +63,7 @@ pub struct TrainMeasurement {
 
 /// Runs every measurement of `siams bench train`.
 pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
-    run_with(config, &[ObsMode::Pixels, ObsMode::Features])
+    run_with(config, &[ObsMode::Pixels, ObsMode::State])
 }
 
 /// The measurements, with PPO updates timed for `update_modes` only (a pixel update takes
@@ -103,7 +97,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                     timed,
                 });
             }
-            for obs in [ObsMode::Pixels, ObsMode::Features] {
+            for obs in [ObsMode::Pixels, ObsMode::State] {
                 let mut bench = ForwardBench::new(obs, Method::Siams, config.seed)?;
                 for batch in FORWARD_BATCHES {
                     let (samples, timed) = measure(config.seconds, || bench.forward(batch))?;
@@ -132,7 +126,7 @@ fn update_trainer(obs: ObsMode, seed: u64) -> Result<Trainer> {
     let config = TrainConfig {
         obs,
         seed,
-        total_steps: u64::MAX,
+        total_steps: Some(u64::MAX),
         test: TestConfig {
             every_updates: 0,
             ..TestConfig::default()
@@ -148,17 +142,17 @@ pub fn thread_counts() -> Vec<usize> {
     if cores > 1 { vec![1, cores] } else { vec![1] }
 }
 
-/// The fixed inputs of the forward measurements: a policy, observations, specs, formulas.
+/// The fixed inputs of the forward measurements: a policy, observations, specs, formulas, and
+/// the trainer's own task space that uploads them.
 struct ForwardBench {
     device: Device,
     policy: ActorCritic,
-    config: PolicyConfig,
-    store: Store,
-    vocab: Vocabulary,
+    max_symbols: usize,
+    space: TaskSpace,
     obs_mode: ObsMode,
     obs_len: usize,
     pixels: Vec<u8>,
-    features: Vec<f32>,
+    states: Vec<f32>,
     specs: Vec<[f32; siams_spec::SPEC_DIM]>,
     next: Vec<Option<usize>>,
     formulas: Vec<Formula>,
@@ -167,51 +161,43 @@ struct ForwardBench {
 impl ForwardBench {
     fn new(obs_mode: ObsMode, method: Method, seed: u64) -> Result<Self> {
         let batch = *FORWARD_BATCHES.iter().max().unwrap_or(&1);
-        let scenario = Scenario::navigation_1();
-        let mut env = TaskEnv::new(world_by_name("nav")?, scenario.clone(), obs_mode)?;
-        env.set_spec_sampling(true);
+        let train = TrainConfig {
+            obs: obs_mode,
+            method,
+            ..TrainConfig::default()
+        };
+        let scenario = train.scenario;
+        let mut env = train.make_env()?;
         env.set_task_source(TaskSource::Curriculum {
-            level: scenario.max_level,
+            level: scenario.max_level(),
         });
-        let mut store = Store::new();
-        let props = scenario.propositions(&mut store)?;
-        let curriculum = Curriculum::new(&mut store, &scenario)?;
-        let vocab = Vocabulary::new(props, DEFAULT_PROP_SLOTS)?;
+        let mut space = TaskSpace::new(&train)?;
+        let curriculum = scenario.curriculum(&mut space.store)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let (mut pixels, mut features, mut specs, mut next, mut formulas) =
+        let (mut pixels, mut states, mut specs, mut next, mut formulas) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for i in 0..batch {
             match env.reset(seed.wrapping_add(i as u64)) {
                 EnvObs::Pixels(p) => pixels.extend_from_slice(p),
-                EnvObs::Features(f) => features.extend_from_slice(f),
+                EnvObs::State(f) => states.extend_from_slice(f),
             }
             specs.push(env.next_spec_vector());
-            let task = curriculum.sample(scenario.max_level, &mut rng);
+            let task = curriculum.sample(scenario.max_level(), &mut rng);
             next.push(task.symbols.first().copied());
             formulas.push(task.formula);
         }
-        let obs_len = env.world().feature_len();
-        let config = PolicyConfig {
-            method,
-            observation: match obs_mode {
-                ObsMode::Pixels => ObservationConfig::Pixels,
-                ObsMode::Features => ObservationConfig::Features { len: obs_len },
-            },
-            vocab_size: vocab.len(),
-            ..PolicyConfig::default()
-        };
+        let config = train.policy_config()?;
         let device = Device::flex();
         let policy = config.init(&device)?;
         Ok(ForwardBench {
             device,
             policy,
-            config,
-            store,
-            vocab,
+            max_symbols: config.max_symbols,
+            space,
             obs_mode,
-            obs_len,
+            obs_len: env.observation_space().len(),
             pixels,
-            features,
+            states,
             specs,
             next,
             formulas,
@@ -222,28 +208,16 @@ impl ForwardBench {
     fn forward(&mut self, batch: usize) -> Result<(u64, Duration)> {
         let start = Instant::now();
         let obs = match self.obs_mode {
-            ObsMode::Pixels => {
-                let len = siams_env::PIXELS_LEN;
-                Obs::pixels_from_rgb8(&self.pixels[..batch * len], batch, 60, 80, &self.device)?
-            }
-            ObsMode::Features => Obs::features_from_rows(
-                &self.features[..batch * self.obs_len],
-                batch,
-                self.obs_len,
-                &self.device,
-            )?,
+            ObsMode::Pixels => HostObs::Pixels(&self.pixels[..batch * siams_env::PIXELS_LEN]),
+            ObsMode::State => HostObs::State(&self.states[..batch * self.obs_len], self.obs_len),
         };
-        let input = PolicyInput {
+        let host = HostBatch {
             obs,
-            spec: spec_tensor(&self.specs[..batch], &self.device)?,
-            next_symbol: onehot_next(&self.next[..batch], self.config.max_symbols, &self.device)?,
-            tasks: GraphBatch::build(
-                &self.store,
-                &self.vocab,
-                &self.formulas[..batch],
-                &self.device,
-            )?,
+            specs: &self.specs[..batch],
+            next: &self.next[..batch],
+            formulas: &self.formulas[..batch],
         };
+        let input = self.space.input(&host, self.max_symbols, &self.device)?;
         let out = self.policy.forward(&input)?;
         let DistParams::Categorical { logits } = out.dist else {
             return Err(anyhow!("the navigation policy has a categorical head"));
@@ -287,7 +261,7 @@ mod tests {
             seconds: 0.001,
             seed: 2,
         };
-        let measurements = run_with(&config, &[ObsMode::Features]).unwrap();
+        let measurements = run_with(&config, &[ObsMode::State]).unwrap();
         let per_thread_count = 1 + 2 * FORWARD_BATCHES.len();
         assert_eq!(measurements.len(), per_thread_count * thread_counts().len());
         for m in &measurements {

@@ -13,12 +13,10 @@
 //!   ranges). The view never changes the environment: the page applies the spec.
 //!
 //! ```
-//! use siams_env::{ObsMode, TaskEnv, world_by_name};
-//! use siams_ltl::sample::Scenario;
+//! use siams_env::{ObsMode, Scenario, TaskEnv};
 //! use siams_web::view3d::{DragMode, OrbitCamera, drag_spec, dynamic_mesh, pick};
 //!
-//! let env = TaskEnv::new(world_by_name("arm").unwrap(), Scenario::arm(), ObsMode::Features)
-//!     .unwrap();
+//! let env = TaskEnv::new(Scenario::Arm, ObsMode::State).unwrap();
 //! let camera = OrbitCamera::arm();
 //! let mesh = dynamic_mesh(&env);
 //! assert_eq!(mesh.translucent.len(), 3 * siams_web::view3d::mesh::SPHERE_VERTICES);
@@ -40,16 +38,10 @@ pub use mesh::{Mesh, Vertex, dynamic_mesh, scene_mesh, static_mesh};
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use siams_env::{ObsMode, TaskEnv, world_by_name};
-    use siams_ltl::sample::Scenario;
+    use siams_env::{ObsMode, Scenario, TaskEnv};
 
     /// The arm world with the arm scenario's three propositions, as the page builds it.
     pub(crate) fn arm_env() -> TaskEnv {
-        TaskEnv::new(
-            world_by_name("arm").unwrap(),
-            Scenario::arm(),
-            ObsMode::Features,
-        )
-        .unwrap()
+        TaskEnv::new(Scenario::Arm, ObsMode::State).unwrap()
     }
 }
