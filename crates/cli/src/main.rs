@@ -9,7 +9,10 @@
 //! siams env obs --scenario S [--spec P=…]      an observation and the next symbol's spec
 //! siams train --scenario S --out runs/NAME …   PPO with the curriculum, into a run folder
 //! siams eval --checkpoint FILE                 success per task of a checkpoint
-//! siams table --runs DIR                       the paper's Table 1 over run folders
+//! siams sweep GRID.toml --out DIR [--jobs N]  train and evaluate a grid of runs
+//! siams table --runs DIR                       the paper's Tables 1–2 over run folders
+//! siams plot --runs DIR --out DIR              learning curves and Fig. 4 heatmaps
+//! siams embed --checkpoint FILE --out DIR      Fig. 5: PCA of the policy's embeddings
 //! siams bench ltl [--json] [--seconds S]       how fast the LTL engine samples and progresses
 //! siams bench env [--json] [--seconds S]       environment steps per second
 //! ```
@@ -19,10 +22,14 @@
 //! automaton over its limits, bad command-line arguments) and 1 for any other failure.
 
 mod bench;
+mod embed;
 mod env;
 mod ltl;
 mod output;
+mod plot;
 mod specs;
+mod sweep;
+mod table;
 mod trace;
 mod train;
 
@@ -62,8 +69,15 @@ enum Command {
     Train(TrainArgs),
     /// Evaluate a checkpoint: success rate, mean return and length per task.
     Eval(EvalArgs),
-    /// The paper's Table 1 over the run folders in a directory: mean ± std over seeds.
+    /// The paper's Tables 1 and 2 over the run folders in a directory: mean ± std over seeds,
+    /// starred against SIAMS, on training-distribution and held-out specs.
     Table(TableArgs),
+    /// Train and evaluate a grid of runs (scenario × method × curriculum × … × seed).
+    Sweep(SweepArgs),
+    /// Draw the experiments' figures from run folders: learning curves and Fig. 4 heatmaps.
+    Plot(PlotArgs),
+    /// The paper's Fig. 5: a checkpoint's state and task embeddings over its rollouts, by PCA.
+    Embed(EmbedArgs),
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -150,13 +164,60 @@ struct EvalArgs {
     out: Option<PathBuf>,
 }
 
+/// The arguments of `siams sweep`.
+#[derive(Debug, Args)]
+struct SweepArgs {
+    /// The grid file (TOML: [base] config fields, [grid] field = [values], [eval] episodes).
+    grid: PathBuf,
+    /// The sweep's folder: one run folder per combination.
+    #[arg(long)]
+    out: PathBuf,
+    /// Runs at a time (each single-threaded unless the grid's base sets `threads`).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Print the runs and where each stands, without running anything.
+    #[arg(long)]
+    dry_run: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// The arguments of `siams plot`.
+#[derive(Debug, Args)]
+struct PlotArgs {
+    /// The directory holding run folders (at any depth).
+    #[arg(long)]
+    runs: PathBuf,
+    /// Where the figures go (PNG and SVG).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// The arguments of `siams embed`.
+#[derive(Debug, Args)]
+struct EmbedArgs {
+    /// The checkpoint (a run folder's checkpoint.bin).
+    #[arg(long)]
+    checkpoint: PathBuf,
+    /// Episodes to roll out (every step with a next symbol is a point).
+    #[arg(long, default_value_t = 1000)]
+    episodes: usize,
+    /// The seed of the rollouts' starts, specs and actions.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Where embed.csv, embed.json, fig5a and fig5b go.
+    #[arg(long)]
+    out: PathBuf,
+}
+
 /// The arguments of `siams table`.
 #[derive(Debug, Args)]
 struct TableArgs {
     /// The directory holding run folders.
     #[arg(long)]
     runs: PathBuf,
-    /// Print JSON (the runs and the cells) instead of a Markdown table.
+    /// Print JSON (the row keys and every cell with its runs and p-value) instead of Markdown.
     #[arg(long)]
     json: bool,
 }
@@ -395,6 +456,26 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             bench::train::table,
         ),
         Command::Train(args) => run_train(args, out),
+        Command::Plot(args) => plot::plot(&args.runs, &args.out, out),
+        Command::Embed(args) => embed::embed(
+            &embed::EmbedRequest {
+                checkpoint: args.checkpoint,
+                episodes: args.episodes,
+                seed: args.seed,
+                out: args.out,
+            },
+            out,
+        ),
+        Command::Sweep(args) => sweep::sweep(
+            &sweep::SweepRequest {
+                grid: args.grid,
+                out: args.out,
+                jobs: args.jobs,
+                progress: !args.quiet,
+                dry_run: args.dry_run,
+            },
+            out,
+        ),
         Command::Eval(args) => train::eval(
             &args.checkpoint,
             &train::EvalRequest {
@@ -410,21 +491,12 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             out,
         ),
         Command::Table(args) => {
-            let runs = train::read_runs(&args.runs)?;
-            let table = train::tabulate(&runs);
+            let runs = table::read_runs(&args.runs)?;
+            let table = table::tabulate(&runs)?;
             if args.json {
-                let cells: Vec<_> = table
-                    .iter()
-                    .map(|((method, curriculum, obs), cells)| {
-                        serde_json::json!({
-                            "method": method, "curriculum": curriculum, "obs": obs,
-                            "cells": cells,
-                        })
-                    })
-                    .collect();
-                output::write_json_line(out, &serde_json::json!({"runs": runs, "rows": cells}))
+                output::write_json_line(out, &table)
             } else {
-                out.write_all(train::table_markdown(&table).as_bytes())?;
+                out.write_all(table::markdown(&table).as_bytes())?;
                 Ok(())
             }
         }

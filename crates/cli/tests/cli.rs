@@ -570,11 +570,21 @@ fn train_eval_and_table_run_end_to_end() {
 
     let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
     assert!(output.status.success(), "{}", stderr(&output));
+    // One run: one row; its evaluation is the nav1 cell (no held-out evaluation yet).
+    let table = stdout(&output);
+    assert!(table.starts_with("| method | nav1 |\n"), "{table}");
+    let mean = report["mean_success"].as_f64().unwrap();
     assert!(
-        stdout(&output).contains("| siams | symbol | state |"),
-        "{}",
-        stdout(&output)
+        table.contains(&format!("| siams | {mean:.2} ± 0.00 (n=1) |")),
+        "{table}"
     );
+    let v = json(&[
+        "table",
+        "--runs",
+        dir.join("runs").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(v["rows"][0]["cells"]["nav1"]["training"]["n"], 1);
 
     // A corrupt checkpoint is an error that says so.
     let corrupt = dir.join("corrupt.bin");

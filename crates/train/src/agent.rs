@@ -82,6 +82,30 @@ impl Agent {
     /// world or scenario is an error. Use one agent per environment: it remembers the
     /// translations of that environment's formulas into its own store.
     pub async fn act(&mut self, env: &mut TaskEnv) -> Result<Action, TrainError> {
+        let input = self.input(env)?;
+        let actions = choose_actions(
+            &self.model,
+            &input,
+            self.greedy,
+            &mut self.rng,
+            &self.device,
+        )
+        .await?;
+        Ok(env.action_space().clip(&actions.action(0)))
+    }
+
+    /// The policy's embedding of `env`'s current state: the state embedding (after FiLM or the
+    /// method's conditioning) and the task embedding, concatenated (`ActorCritic::embed`, what
+    /// the paper's Fig. 5 projects).
+    pub async fn embed(&mut self, env: &mut TaskEnv) -> Result<Vec<f32>, TrainError> {
+        let input = self.input(env)?;
+        let embedding = self.model.embed(&input)?;
+        let rows = crate::rollout::read_floats(vec![embedding.flatten::<1>(0, 1)]).await?;
+        Ok(rows.into_iter().next().unwrap_or_default())
+    }
+
+    /// The policy's input for `env`'s current state, after [`Agent::check`].
+    fn input(&mut self, env: &mut TaskEnv) -> Result<siams_policy::PolicyInput, TrainError> {
         self.check(env)?;
         let formula = self.space.shared(Pool::Test, 0, env, env.formula())?;
         let (spec, next) = (env.next_spec_vector(), env.next_symbol());
@@ -92,7 +116,7 @@ impl Agent {
                 HostObs::State(&self.states, self.states.len())
             }
         };
-        let input = self.space.input(
+        self.space.input(
             &HostBatch {
                 obs,
                 specs: &[spec],
@@ -101,15 +125,6 @@ impl Agent {
             },
             self.model.config().max_symbols,
             &self.device,
-        )?;
-        let actions = choose_actions(
-            &self.model,
-            &input,
-            self.greedy,
-            &mut self.rng,
-            &self.device,
         )
-        .await?;
-        Ok(env.action_space().clip(&actions.action(0)))
     }
 }

@@ -42,8 +42,11 @@ pub struct PpoConfig {
     pub clip: f32,
     /// Clip the value loss around the rollout's values with the same ε (on).
     pub clip_value: bool,
-    /// Entropy bonus coefficient (0.01).
-    pub entropy_coef: f32,
+    /// Entropy bonus coefficient; unset is [`DISCRETE_ENTROPY_COEF`] (LTL2Action's 0.01) for
+    /// the rooms' discrete actions and 0 for the arm's continuous ones (CleanRL's continuous
+    /// PPO): under a bonus the state-independent log σ of a Gaussian grows without bound when
+    /// the environment clips the actions (measured: entropy 4 → 25 over 2.3 M arm steps).
+    pub entropy_coef: Option<f32>,
     /// Value loss coefficient (0.5).
     pub value_coef: f32,
     /// Global gradient-norm limit over all parameters, as PyTorch's `clip_grad_norm_` (0.5).
@@ -66,7 +69,7 @@ impl Default for PpoConfig {
             gae_lambda: 0.95,
             clip: 0.2,
             clip_value: true,
-            entropy_coef: 0.01,
+            entropy_coef: None,
             value_coef: 0.5,
             max_grad_norm: 0.5,
             normalize_advantages: false,
@@ -80,6 +83,9 @@ impl PpoConfig {
         self.envs * self.steps
     }
 }
+
+/// The entropy bonus of discrete-action runs when the config leaves it unset (LTL2Action's).
+pub const DISCRETE_ENTROPY_COEF: f32 = 0.01;
 
 /// The curriculum strategy (paper §VI-A, "Curriculum strategy").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -246,7 +252,7 @@ impl TrainConfig {
         let non_negative = [
             ("ppo.adam_eps", p.adam_eps),
             ("ppo.clip", p.clip),
-            ("ppo.entropy_coef", p.entropy_coef),
+            ("ppo.entropy_coef", p.entropy_coef.unwrap_or(0.0)),
             ("ppo.value_coef", p.value_coef),
             ("ppo.max_grad_norm", p.max_grad_norm),
         ];
@@ -273,6 +279,15 @@ impl TrainConfig {
                 .map_err(|e| TrainError::config("holdout", e.to_string()))?;
         }
         Ok(())
+    }
+
+    /// The entropy bonus: [`PpoConfig::entropy_coef`], or the default of the scenario's action
+    /// space (0 for the arm's continuous actions, [`DISCRETE_ENTROPY_COEF`] otherwise).
+    pub fn entropy_coef(&self) -> f32 {
+        self.ppo.entropy_coef.unwrap_or(match self.scenario {
+            Scenario::Arm => 0.0,
+            Scenario::Nav1 | Scenario::Nav2 => DISCRETE_ENTROPY_COEF,
+        })
     }
 
     /// The step budget: [`TrainConfig::total_steps`] or the scenario's paper budget.
@@ -386,6 +401,15 @@ mod tests {
             ..TrainConfig::default()
         };
         assert_eq!(nav2.test_tasks_per_level(), Some(24));
+        // Continuous actions train without an entropy bonus unless one is asked for.
+        let arm = TrainConfig {
+            scenario: Scenario::Arm,
+            ..TrainConfig::default()
+        };
+        assert_eq!((arm.entropy_coef(), c.entropy_coef()), (0.0, 0.01));
+        let mut asked = arm.clone();
+        asked.ppo.entropy_coef = Some(0.003);
+        assert_eq!(asked.entropy_coef(), 0.003);
     }
 
     #[test]

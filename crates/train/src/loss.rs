@@ -69,7 +69,10 @@ pub fn ppo_loss(x: PpoInputs, config: &PpoConfig) -> PpoTerms {
         unclipped.mean()
     };
     let entropy = x.entropy.mean();
-    let loss = policy_loss.clone() - entropy.clone().mul_scalar(config.entropy_coef)
+    let entropy_coef = config
+        .entropy_coef
+        .unwrap_or(crate::config::DISCRETE_ENTROPY_COEF);
+    let loss = policy_loss.clone() - entropy.clone().mul_scalar(entropy_coef)
         + value_loss.clone().mul_scalar(config.value_coef);
 
     let ratio = ratio.detach();

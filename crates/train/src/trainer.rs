@@ -222,7 +222,9 @@ impl Trainer {
         device: Device,
     ) -> Result<Trainer, TrainError> {
         config.validate()?;
+        // A trainer's config holds every default it resolved, so a checkpoint says what ran.
         config.total_steps = Some(config.step_budget());
+        config.ppo.entropy_coef = Some(config.entropy_coef());
         let policy_config = config.policy_config()?;
         let infer_device = device.inner();
         let device = infer_device.clone().autodiff();

@@ -1,0 +1,528 @@
+//! `siams sweep GRID.toml --out runs/NAME [--jobs N]`: a grid of training runs, each trained,
+//! then evaluated, in a run folder of its own; interrupted grids resume where they stopped.
+//!
+//! ```toml
+//! [base]                      # TrainConfig fields every run starts from
+//! obs = "state"
+//! total_steps = 2_000_000
+//!
+//! [grid]                      # every combination of these TrainConfig fields
+//! scenario = ["nav1", "arm"]
+//! method = ["siams", "naive"]
+//! seed = [1, 2, 3]
+//!
+//! [eval]                      # the evaluation of every finished run (Table 1's 50 per task)
+//! episodes = 50
+//! ```
+//!
+//! A run's folder is named after its grid values, in the grid's key order
+//! (`scenario-nav1_method-siams_seed-1`). It holds `sweep-config.json` (the config it was
+//! started with), what `siams train` writes (`config.json`, `metrics.jsonl`, `checkpoint.bin`,
+//! `train.log`), `eval.json` (specs from the training distribution), `eval-holdout.json`
+//! (specs inside the held-out region, when the run held some out), and `sweep.jsonl` (one line
+//! per phase: what ran, for how long).
+//!
+//! Each run is a child process of this binary (`siams train`, then `siams eval`), so runs are
+//! deterministic whatever runs beside them (burn's initialisation seed is process-global) and
+//! one failing run does not stop the others. A run with `eval.json` (and `eval-holdout.json`
+//! when due) is finished and skipped; one with a checkpoint resumes; one without starts afresh,
+//! after clearing what an earlier start left before its first checkpoint. Each run is
+//! single-threaded unless the base config sets `threads`.
+
+use std::fs;
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Deserialize;
+use serde_json::{Value, json};
+use siams_train::TrainConfig;
+
+use crate::output::{bad_input, write_json_line};
+use crate::train::{CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
+
+/// The config a sweep run was started with.
+pub const SWEEP_CONFIG_FILE: &str = "sweep-config.json";
+/// The per-phase log of a sweep run.
+pub const SWEEP_LOG_FILE: &str = "sweep.jsonl";
+/// The child's output of a sweep run.
+pub const TRAIN_LOG_FILE: &str = "train.log";
+/// The most combinations a grid may have.
+pub const MAX_RUNS: usize = 10_000;
+
+/// How a sweep evaluates each finished run.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvalSettings {
+    /// Episodes per task (50, as Table 1).
+    pub episodes: usize,
+    /// The seed of the episodes' starts.
+    pub seed: u64,
+    /// The seed of their specs.
+    pub spec_seed: u64,
+    /// Act greedily instead of sampling (off, as LTL2Action evaluates).
+    pub greedy: bool,
+}
+
+impl Default for EvalSettings {
+    fn default() -> Self {
+        EvalSettings {
+            episodes: 50,
+            seed: 1,
+            spec_seed: 1,
+            greedy: false,
+        }
+    }
+}
+
+/// One run of the grid: its folder name and config.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedRun {
+    /// The folder name under the sweep's `--out`.
+    pub name: String,
+    /// The config it trains with.
+    pub config: TrainConfig,
+}
+
+/// Reads a grid file and plans its runs: every combination of the grid's values over the
+/// base, each checked as a TrainConfig (an error names the run and the field).
+pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
+    let file: toml::Table =
+        toml::from_str(text).map_err(|e| bad_input(format!("the grid: {e}")))?;
+    for key in file.keys() {
+        if !["base", "grid", "eval"].contains(&key.as_str()) {
+            return Err(bad_input(format!(
+                "the grid: unknown section [{key}] (expected [base], [grid], [eval])"
+            )));
+        }
+    }
+    let base: serde_json::Map<String, Value> = match file.get("base") {
+        Some(b) => serde_json::to_value(b)
+            .ok()
+            .and_then(|v| v.as_object().cloned())
+            .ok_or_else(|| bad_input("the grid: [base] must be a table"))?,
+        None => serde_json::Map::new(),
+    };
+    let eval: EvalSettings = match file.get("eval") {
+        Some(e) => e
+            .clone()
+            .try_into()
+            .map_err(|e| bad_input(format!("the grid: [eval]: {e}")))?,
+        None => EvalSettings::default(),
+    };
+    if eval.episodes == 0 {
+        return Err(bad_input("the grid: eval.episodes must be at least 1"));
+    }
+    let axes = grid_axes(&file)?;
+    let count = axes
+        .iter()
+        .try_fold(1usize, |n, (_, values)| n.checked_mul(values.len()))
+        .filter(|&n| n <= MAX_RUNS)
+        .ok_or_else(|| bad_input(format!("the grid has more than {MAX_RUNS} runs")))?;
+    let mut runs = Vec::with_capacity(count);
+    for index in 0..count {
+        let mut config = Value::Object(base.clone());
+        if config.get("threads").is_none() {
+            config["threads"] = json!(1);
+        }
+        let mut parts = Vec::with_capacity(axes.len());
+        let mut rest = index;
+        // The last axis varies fastest, like nested loops in file order.
+        let mut picks = vec![0; axes.len()];
+        for (a, (_, values)) in axes.iter().enumerate().rev() {
+            picks[a] = rest % values.len();
+            rest /= values.len();
+        }
+        for ((key, values), &pick) in axes.iter().zip(&picks) {
+            let value = &values[pick];
+            config[key] = value.clone();
+            parts.push(format!("{key}-{}", name_part(value)));
+        }
+        let name = if parts.is_empty() {
+            "run".to_owned()
+        } else {
+            parts.join("_")
+        };
+        let config: TrainConfig = serde_json::from_value(config)
+            .map_err(|e| bad_input(format!("the grid's run {name}: {e}")))?;
+        config
+            .validate()
+            .map_err(|e| bad_input(format!("the grid's run {name}: {e}")))?;
+        runs.push(PlannedRun { name, config });
+    }
+    Ok((runs, eval))
+}
+
+/// The `[grid]` axes in file order (toml keeps it), each with its values as JSON.
+fn grid_axes(file: &toml::Table) -> Result<Vec<(String, Vec<Value>)>> {
+    let Some(grid) = file.get("grid") else {
+        return Ok(Vec::new());
+    };
+    let grid = grid
+        .as_table()
+        .ok_or_else(|| bad_input("the grid: [grid] must be a table"))?;
+    grid.iter()
+        .map(|(key, values)| {
+            let values = values.as_array().ok_or_else(|| {
+                bad_input(format!("the grid: grid.{key} must be a list of values"))
+            })?;
+            if values.is_empty() {
+                return Err(bad_input(format!("the grid: grid.{key} has no values")));
+            }
+            let values = values
+                .iter()
+                .map(|v| serde_json::to_value(v).map_err(|e| bad_input(format!("grid.{key}: {e}"))))
+                .collect::<Result<Vec<_>>>()?;
+            Ok((key.clone(), values))
+        })
+        .collect()
+}
+
+/// A grid value as it appears in a folder name: strings bare, anything else as JSON, with
+/// characters a path cannot hold replaced.
+fn name_part(value: &Value) -> String {
+    let text = match value {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    text.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._+".contains(c) {
+                c
+            } else {
+                '.'
+            }
+        })
+        .collect()
+}
+
+/// Where a run stands, from the files in its folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// Nothing usable yet: train from the start.
+    Fresh,
+    /// A checkpoint: resume it (to its budget), then evaluate.
+    Started,
+    /// Trained and evaluated: skip.
+    Finished,
+}
+
+/// The evaluations a finished run has: the training distribution, and the held-out region
+/// when its config holds specs out.
+fn eval_files(config: &TrainConfig) -> Vec<&'static str> {
+    if config.holdout.is_some() {
+        vec![EVAL_FILE, HOLDOUT_EVAL_FILE]
+    } else {
+        vec![EVAL_FILE]
+    }
+}
+
+/// The status of the run in `folder`.
+pub fn status(folder: &Path, config: &TrainConfig) -> RunStatus {
+    if !folder.join(CHECKPOINT_FILE).exists() {
+        return RunStatus::Fresh;
+    }
+    if eval_files(config).iter().all(|f| folder.join(f).exists()) {
+        RunStatus::Finished
+    } else {
+        RunStatus::Started
+    }
+}
+
+/// How `siams sweep` runs.
+#[derive(Clone, Debug)]
+pub struct SweepRequest {
+    /// The grid file.
+    pub grid: PathBuf,
+    /// The sweep's folder (one run folder per combination).
+    pub out: PathBuf,
+    /// Runs at a time.
+    pub jobs: usize,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Only print the plan.
+    pub dry_run: bool,
+}
+
+/// Plans the grid, then trains and evaluates every unfinished run, `jobs` at a time; prints
+/// one JSON line per run as it finishes (`{"run", "status", "seconds", "error"}`) and a summary
+/// (`{"runs", "finished", "skipped", "failed"}`). Fails when any run failed.
+pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
+    let text = fs::read_to_string(&request.grid)
+        .map_err(|e| bad_input(format!("{}: {e}", request.grid.display())))?;
+    let (runs, eval) = plan(&text)?;
+    if request.jobs == 0 {
+        return Err(bad_input("--jobs must be at least 1"));
+    }
+    fs::create_dir_all(&request.out)
+        .with_context(|| format!("creating {}", request.out.display()))?;
+    fs::write(request.out.join("grid.toml"), &text).context("copying the grid")?;
+    let statuses: Vec<RunStatus> = runs
+        .iter()
+        .map(|r| status(&request.out.join(&r.name), &r.config))
+        .collect();
+    if request.dry_run {
+        for (run, status) in runs.iter().zip(&statuses) {
+            write_json_line(
+                out,
+                &json!({"run": run.name, "status": format!("{status:?}").to_lowercase(),
+                        "total_steps": run.config.step_budget()}),
+            )?;
+        }
+        return Ok(());
+    }
+    let todo: Vec<usize> = (0..runs.len())
+        .filter(|&i| statuses[i] != RunStatus::Finished)
+        .collect();
+    let skipped = runs.len() - todo.len();
+    let exe = std::env::current_exe().context("finding the siams binary")?;
+    let total: u64 = runs.iter().map(|r| r.config.step_budget()).sum();
+    let bar = grid_bar(request.progress, total);
+    let next = AtomicUsize::new(0);
+    let lines: Mutex<Vec<Value>> = Mutex::new(Vec::new());
+    let failed = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        // One bar for the grid: the steps every run's metrics report, polled.
+        scope.spawn(|| {
+            while !stop.load(Ordering::Relaxed) {
+                let done: u64 = runs
+                    .iter()
+                    .map(|r| {
+                        latest_env_steps(&request.out.join(&r.name)).min(r.config.step_budget())
+                    })
+                    .sum();
+                bar.set_position(done);
+                std::thread::sleep(Duration::from_millis(500));
+            }
+        });
+        let workers: Vec<_> = (0..request.jobs.min(todo.len()))
+            .map(|_| {
+                scope.spawn(|| {
+                    while let Some(&i) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
+                        let run = &runs[i];
+                        bar.set_message(run.name.clone());
+                        let started = Instant::now();
+                        let result =
+                            run_one(&exe, &request.out.join(&run.name), run, statuses[i], &eval);
+                        let seconds = started.elapsed().as_secs_f64();
+                        let line = match result {
+                            Ok(()) => json!({"run": run.name, "status": "finished",
+                                             "seconds": seconds}),
+                            Err(e) => {
+                                failed.fetch_add(1, Ordering::SeqCst);
+                                json!({"run": run.name, "status": "failed", "seconds": seconds,
+                                       "error": format!("{e:#}")})
+                            }
+                        };
+                        if let Ok(mut lines) = lines.lock() {
+                            lines.push(line);
+                        }
+                    }
+                })
+            })
+            .collect();
+        for worker in workers {
+            let _ = worker.join();
+        }
+        stop.store(true, Ordering::Relaxed);
+    });
+    bar.finish_and_clear();
+    let lines = lines.into_inner().unwrap_or_default();
+    for line in &lines {
+        write_json_line(out, line)?;
+    }
+    let failed = failed.load(Ordering::SeqCst);
+    write_json_line(
+        out,
+        &json!({"runs": runs.len(), "finished": lines.len() - failed, "skipped": skipped,
+                "failed": failed}),
+    )?;
+    if failed > 0 {
+        return Err(anyhow!(
+            "{failed} of {} runs failed: see their train.log",
+            todo.len()
+        ));
+    }
+    Ok(())
+}
+
+/// Trains (or resumes) and evaluates one run in `folder` with child processes of `exe`.
+fn run_one(
+    exe: &Path,
+    folder: &Path,
+    run: &PlannedRun,
+    status: RunStatus,
+    eval: &EvalSettings,
+) -> Result<()> {
+    fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
+    let config_path = folder.join(SWEEP_CONFIG_FILE);
+    let mut train: Vec<String> = vec!["train".into(), "--quiet".into()];
+    if status == RunStatus::Fresh {
+        // What a start killed before its first checkpoint left behind is not a run.
+        for stale in [METRICS_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE] {
+            let _ = fs::remove_file(folder.join(stale));
+        }
+        fs::write(&config_path, serde_json::to_string_pretty(&run.config)?)
+            .with_context(|| format!("writing {}", config_path.display()))?;
+        train.extend(["--config".into(), config_path.display().to_string()]);
+    } else {
+        // To the grid's budget, which may have changed since the run started.
+        train.extend([
+            "--resume".into(),
+            "--steps".into(),
+            run.config.step_budget().to_string(),
+        ]);
+    }
+    train.extend(["--out".into(), folder.display().to_string()]);
+    phase(exe, folder, "train", &train)?;
+    let checkpoint = folder.join(CHECKPOINT_FILE).display().to_string();
+    for file in eval_files(&run.config) {
+        let mut args: Vec<String> = vec![
+            "eval".into(),
+            "--checkpoint".into(),
+            checkpoint.clone(),
+            "--episodes".into(),
+            eval.episodes.to_string(),
+            "--seed".into(),
+            eval.seed.to_string(),
+            "--spec-seed".into(),
+            eval.spec_seed.to_string(),
+            "--out".into(),
+            folder.join(file).display().to_string(),
+        ];
+        if file == HOLDOUT_EVAL_FILE {
+            args.push("--holdout".into());
+        }
+        if eval.greedy {
+            args.push("--greedy".into());
+        }
+        phase(exe, folder, file, &args)?;
+    }
+    Ok(())
+}
+
+/// Runs `exe args` with its output appended to the run's `train.log`, single-threaded, and
+/// logs the phase to `sweep.jsonl`.
+fn phase(exe: &Path, folder: &Path, what: &str, args: &[String]) -> Result<()> {
+    let log = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(folder.join(TRAIN_LOG_FILE))
+        .context("opening train.log")?;
+    let started = Instant::now();
+    let status = Command::new(exe)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .stdin(Stdio::null())
+        .stdout(log.try_clone()?)
+        .stderr(log)
+        .status()
+        .with_context(|| format!("starting {}", exe.display()))?;
+    let seconds = started.elapsed().as_secs_f64();
+    let mut sweep_log = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(folder.join(SWEEP_LOG_FILE))?;
+    write_json_line(
+        &mut sweep_log,
+        &json!({"phase": what, "seconds": seconds, "ok": status.success(),
+                "env_steps": latest_env_steps(folder)}),
+    )?;
+    if !status.success() {
+        return Err(anyhow!("{what} exited with {status}"));
+    }
+    Ok(())
+}
+
+/// The env steps of the last complete line of a run's metrics (0 without one).
+pub fn latest_env_steps(folder: &Path) -> u64 {
+    let Ok(mut file) = fs::File::open(folder.join(METRICS_FILE)) else {
+        return 0;
+    };
+    let len = file.metadata().map_or(0, |m| m.len());
+    let from = len.saturating_sub(8192);
+    if file.seek(SeekFrom::Start(from)).is_err() {
+        return 0;
+    }
+    let mut tail = String::new();
+    if file.read_to_string(&mut tail).is_err() {
+        return 0;
+    }
+    tail.lines()
+        .rev()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .find_map(|v| v["env_steps"].as_u64())
+        .unwrap_or(0)
+}
+
+fn grid_bar(show: bool, total: u64) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {human_pos}/{human_len} grid steps  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GRID: &str = r#"
+[base]
+obs = "state"
+total_steps = 128
+ppo = { envs = 2, steps = 32, epochs = 1, minibatch_size = 32 }
+
+[grid]
+method = ["siams", "naive"]
+seed = [1, 2]
+
+[eval]
+episodes = 2
+"#;
+
+    #[test]
+    fn a_grid_plans_every_combination_in_file_order() {
+        let (runs, eval) = plan(GRID).unwrap();
+        let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "method-siams_seed-1",
+                "method-siams_seed-2",
+                "method-naive_seed-1",
+                "method-naive_seed-2"
+            ]
+        );
+        assert_eq!(eval.episodes, 2);
+        assert_eq!(runs[3].config.seed, 2);
+        assert_eq!(runs[3].config.method, siams_policy::Method::Naive);
+        assert_eq!(runs[0].config.threads, 1, "single-threaded by default");
+        assert_eq!(runs[0].config.ppo.envs, 2);
+    }
+
+    #[test]
+    fn bad_grids_say_what_is_wrong() {
+        let err = |text: &str| plan(text).unwrap_err().to_string();
+        assert!(err("[grid]\nmethod = [\"siams\", \"banana\"]").contains("banana"));
+        assert!(err("[grid]\nseed = []").contains("no values"));
+        assert!(err("[grid]\nseed = 3").contains("list"));
+        assert!(err("[gird]\nseed = [1]").contains("unknown section"));
+        assert!(err("[base]\nobs = \"features\"").contains("was removed"));
+        assert!(err("[eval]\nepisodes = 0").contains("eval.episodes"));
+        assert!(err("[grid]\na = [1,2,3,4,5,6,7,8,9,10]\nb = [1,2,3,4,5,6,7,8,9,10]\nc = [1,2,3,4,5,6,7,8,9,10]\nd = [1,2,3,4,5,6,7,8,9,10]\ne = [1, 2]").contains("more than"));
+    }
+}

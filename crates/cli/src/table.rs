@@ -1,0 +1,625 @@
+//! `siams table --runs DIR`: the paper's Tables 1 and 2 over run folders.
+//!
+//! Rows group runs by every config field that differs between runs of one scenario, seeds
+//! aside (so a FiLM-layer ablation or a curriculum is a row of its own); columns are the
+//! scenarios, each with the success on specs from the training distribution (`eval.json`)
+//! and on held-out specs (`eval-holdout.json`). A cell is the mean ± sample std over seeds
+//! with n, starred by Welch's t-test against the SIAMS row as in the paper (`*` p < .05,
+//! `**` p < .005). The SIAMS row of a row is the one with the same values except method
+//! `siams`, curriculum `symbol` and the scenario's default FiLM layers.
+//!
+//! A cell never mixes evaluated and unevaluated runs: it is refused, naming the runs without
+//! the file. A cell with no evaluated run shows the latest curriculum test instead, marked †.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+use serde_json::{Value, json};
+use siams_env::Scenario;
+use siams_policy::FilmLayers;
+use siams_report::{Summary, stars, welch_t_test};
+use siams_train::{EvalReport, TrainConfig};
+
+use crate::output::bad_input;
+use crate::train::{CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
+
+/// Config fields that never make a row: the seed (cells are over seeds), the scenario (the
+/// columns) and how many threads stepped the environments (results do not depend on it).
+const NOT_ROW_KEYS: [&str; 3] = ["seed", "scenario", "threads"];
+
+/// One run folder, as the tables and figures read it.
+#[derive(Clone, Debug)]
+pub struct RunFolder {
+    /// The folder.
+    pub path: PathBuf,
+    /// Its training config, as `siams train` wrote it.
+    pub config: TrainConfig,
+    /// The config flattened to `field.path → value`, FiLM layers resolved to the scenario's
+    /// default where unset.
+    pub fields: BTreeMap<String, Value>,
+    /// The evaluation on training-distribution specs, if done.
+    pub eval: Option<EvalReport>,
+    /// The evaluation on held-out specs, if done.
+    pub holdout: Option<EvalReport>,
+    /// The latest curriculum test's mean success, if any ran.
+    pub latest_test: Option<f64>,
+    /// Every curriculum test the metrics hold, oldest first.
+    pub tests: Vec<TestPoint>,
+}
+
+/// One curriculum test of a run, as its metrics log it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestPoint {
+    /// Environment steps done when it ran.
+    pub env_steps: u64,
+    /// The mean success over the tested tasks.
+    pub mean_success: f64,
+    /// Each tested task: its formula, level and success.
+    pub tasks: Vec<(String, usize, f64)>,
+}
+
+/// Reads every run folder under `dir` (a folder with `config.json`, at any depth); folders
+/// whose files do not read are named on stderr and skipped.
+pub fn read_runs(dir: &Path) -> Result<Vec<RunFolder>> {
+    if !dir.is_dir() {
+        return Err(bad_input(format!("{} is not a folder", dir.display())));
+    }
+    let mut folders = Vec::new();
+    find_run_folders(dir, &mut folders, 0);
+    folders.sort();
+    let mut runs = Vec::new();
+    for folder in folders {
+        match read_run(&folder) {
+            Ok(run) => runs.push(run),
+            Err(e) => eprintln!("skipping {}: {e:#}", folder.display()),
+        }
+    }
+    Ok(runs)
+}
+
+fn find_run_folders(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
+    if dir.join(CONFIG_FILE).exists() {
+        out.push(dir.to_path_buf());
+        return;
+    }
+    if depth >= 4 {
+        return;
+    }
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        if entry.file_type().is_ok_and(|t| t.is_dir()) {
+            find_run_folders(&entry.path(), out, depth + 1);
+        }
+    }
+}
+
+fn read_run(folder: &Path) -> Result<RunFolder> {
+    let config: TrainConfig = serde_json::from_str(&fs::read_to_string(folder.join(CONFIG_FILE))?)
+        .context("config.json is not a training config")?;
+    let read_eval = |file: &str| -> Result<Option<EvalReport>> {
+        match fs::read_to_string(folder.join(file)) {
+            Ok(text) => Ok(Some(
+                serde_json::from_str(&text).with_context(|| file.to_owned())?,
+            )),
+            Err(_) => Ok(None),
+        }
+    };
+    let mut value = serde_json::to_value(&config)?;
+    if value["film_layers"].is_null() {
+        value["film_layers"] =
+            serde_json::to_value(FilmLayers::last(config.scenario.film_last_layers()))?;
+    }
+    let mut fields = BTreeMap::new();
+    flatten("", &value, &mut fields);
+    let tests = read_tests(&folder.join(METRICS_FILE))?;
+    Ok(RunFolder {
+        path: folder.to_path_buf(),
+        eval: read_eval(EVAL_FILE)?,
+        holdout: read_eval(HOLDOUT_EVAL_FILE)?,
+        latest_test: tests.last().map(|t| t.mean_success),
+        tests,
+        fields,
+        config,
+    })
+}
+
+/// `value` as `a.b.c → leaf` entries.
+fn flatten(prefix: &str, value: &Value, out: &mut BTreeMap<String, Value>) {
+    match value {
+        Value::Object(map) if !map.is_empty() => {
+            for (k, v) in map {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&key, v, out);
+            }
+        }
+        leaf => {
+            out.insert(prefix.to_owned(), leaf.clone());
+        }
+    }
+}
+
+/// The curriculum tests of a metrics file: the lines with `tests`.
+fn read_tests(path: &Path) -> Result<Vec<TestPoint>> {
+    let Ok(file) = fs::File::open(path) else {
+        return Ok(Vec::new());
+    };
+    let mut tests = Vec::new();
+    for line in BufReader::new(file).lines() {
+        let Ok(v) = serde_json::from_str::<Value>(&line?) else {
+            continue; // a line cut short by an interrupted run
+        };
+        let (Some(tasks), Some(env_steps)) = (v["tests"].as_array(), v["env_steps"].as_u64())
+        else {
+            continue;
+        };
+        let tasks: Vec<(String, usize, f64)> = tasks
+            .iter()
+            .filter_map(|t| {
+                Some((
+                    t["task"].as_str()?.to_owned(),
+                    usize::try_from(t["level"].as_u64()?).ok()?,
+                    t["success"].as_f64()?,
+                ))
+            })
+            .collect();
+        let mean_success = if tasks.is_empty() {
+            0.0
+        } else {
+            tasks.iter().map(|t| t.2).sum::<f64>() / tasks.len() as f64
+        };
+        tests.push(TestPoint {
+            env_steps,
+            mean_success,
+            tasks,
+        });
+    }
+    Ok(tests)
+}
+
+/// The fields that tell rows apart: those that differ between runs of one scenario.
+pub fn row_keys(runs: &[RunFolder]) -> Vec<String> {
+    let mut keys = BTreeSet::new();
+    let mut by_scenario: BTreeMap<Scenario, Vec<&RunFolder>> = BTreeMap::new();
+    for run in runs {
+        by_scenario
+            .entry(run.config.scenario)
+            .or_default()
+            .push(run);
+    }
+    for group in by_scenario.values() {
+        let all: BTreeSet<&String> = group.iter().flat_map(|r| r.fields.keys()).collect();
+        for key in all {
+            if NOT_ROW_KEYS.contains(&key.as_str()) {
+                continue;
+            }
+            let values: BTreeSet<String> = group
+                .iter()
+                .map(|r| r.fields.get(key).map_or("null".into(), Value::to_string))
+                .collect();
+            if values.len() > 1 {
+                keys.insert(key.clone());
+            }
+        }
+    }
+    // The paper's order first, then the rest.
+    let mut ordered: Vec<String> = ["method", "curriculum", "film_layers", "obs"]
+        .into_iter()
+        .filter(|k| keys.remove(*k))
+        .map(str::to_owned)
+        .collect();
+    ordered.extend(keys);
+    if ordered.is_empty() {
+        ordered.push("method".into());
+    }
+    ordered
+}
+
+/// A row's label: its key values joined by ` · ` (strings bare).
+pub fn row_label(keys: &[String], fields: &BTreeMap<String, Value>) -> String {
+    keys.iter()
+        .map(|k| match fields.get(k) {
+            Some(Value::String(s)) => s.clone(),
+            Some(v) => v.to_string(),
+            None => "–".into(),
+        })
+        .collect::<Vec<_>>()
+        .join(" · ")
+}
+
+/// Which evaluation a column reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Specs {
+    /// Specs from the training distribution (`eval.json`).
+    Training,
+    /// Specs inside the held-out region (`eval-holdout.json`).
+    Holdout,
+}
+
+/// One cell: the runs' success, summarised over seeds.
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    /// Mean success over the runs.
+    pub mean: f64,
+    /// Sample standard deviation (0 for one run).
+    pub std: f64,
+    /// Number of runs.
+    pub n: usize,
+    /// `eval` (from the evaluation files) or `test` (the latest curriculum test: no run of
+    /// the cell is evaluated yet).
+    pub source: &'static str,
+    /// Welch's two-sided p against the row's SIAMS row, when both have two runs or more.
+    pub p: Option<f64>,
+    /// The paper's stars for `p`.
+    pub stars: &'static str,
+    /// The run folders.
+    pub runs: Vec<String>,
+    /// Each run's success, in `runs` order.
+    pub values: Vec<f64>,
+}
+
+/// One row: its key values and its cells by scenario and specs.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// The values of the row keys.
+    pub keys: BTreeMap<String, Value>,
+    /// The cells.
+    pub cells: BTreeMap<String, BTreeMap<Specs, Cell>>,
+}
+
+/// The table: its row keys and rows, in order.
+#[derive(Clone, Debug, Serialize)]
+pub struct Table {
+    /// The fields that tell rows apart.
+    pub row_keys: Vec<String>,
+    /// The scenarios present, in the paper's order.
+    pub scenarios: Vec<Scenario>,
+    /// The rows.
+    pub rows: Vec<Row>,
+}
+
+/// Builds the table; a cell mixing evaluated and unevaluated runs is an error naming them.
+pub fn tabulate(runs: &[RunFolder]) -> Result<Table> {
+    let keys = row_keys(runs);
+    let key_of = |run: &RunFolder| -> Vec<String> {
+        keys.iter()
+            .map(|k| run.fields.get(k).map_or("null".into(), Value::to_string))
+            .collect()
+    };
+    let scenarios: Vec<Scenario> = Scenario::ALL
+        .into_iter()
+        .filter(|s| runs.iter().any(|r| r.config.scenario == *s))
+        .collect();
+    let mut groups: BTreeMap<Vec<String>, Vec<&RunFolder>> = BTreeMap::new();
+    for run in runs {
+        groups.entry(key_of(run)).or_default().push(run);
+    }
+    let mut rows = Vec::new();
+    for members in groups.values() {
+        let mut cells = BTreeMap::new();
+        for scenario in &scenarios {
+            let runs: Vec<&RunFolder> = members
+                .iter()
+                .copied()
+                .filter(|r| r.config.scenario == *scenario)
+                .collect();
+            if runs.is_empty() {
+                continue;
+            }
+            let mut by_specs = BTreeMap::new();
+            for specs in [Specs::Training, Specs::Holdout] {
+                if let Some(cell) = cell_of(&runs, specs)? {
+                    by_specs.insert(specs, cell);
+                }
+            }
+            cells.insert(scenario.name().to_owned(), by_specs);
+        }
+        let first = members[0];
+        rows.push(Row {
+            keys: keys
+                .iter()
+                .map(|k| {
+                    (
+                        k.clone(),
+                        first.fields.get(k).cloned().unwrap_or(Value::Null),
+                    )
+                })
+                .collect(),
+            cells,
+        });
+    }
+    add_significance(&mut rows);
+    rows.sort_by_key(row_order);
+    Ok(Table {
+        row_keys: keys,
+        scenarios,
+        rows,
+    })
+}
+
+/// The paper's row order: SIAMS, CARE, Naive, Soft-Module; the symbol curriculum first.
+fn row_order(row: &Row) -> (usize, usize, String) {
+    let method = ["siams", "care", "naive", "soft_module"];
+    let curriculum = ["symbol", "anti", "none"];
+    let rank = |key: &str, order: &[&str]| {
+        row.keys
+            .get(key)
+            .and_then(Value::as_str)
+            .and_then(|v| order.iter().position(|o| *o == v))
+            .unwrap_or(order.len())
+    };
+    (
+        rank("method", &method),
+        rank("curriculum", &curriculum),
+        serde_json::to_string(&row.keys).unwrap_or_default(),
+    )
+}
+
+/// The cell of `runs` (one row, one scenario) for `specs`; `None` when no run has anything
+/// to show there.
+fn cell_of(runs: &[&RunFolder], specs: Specs) -> Result<Option<Cell>> {
+    fn report(r: &RunFolder, specs: Specs) -> Option<&EvalReport> {
+        match specs {
+            Specs::Training => r.eval.as_ref(),
+            Specs::Holdout => r.holdout.as_ref(),
+        }
+    }
+    let evaluated: Vec<&&RunFolder> = runs.iter().filter(|r| report(r, specs).is_some()).collect();
+    let (values, source, names): (Vec<f64>, &'static str, Vec<String>) = if evaluated.len()
+        == runs.len()
+    {
+        (
+            runs.iter()
+                .filter_map(|r| report(r, specs).map(|e| f64::from(e.mean_success)))
+                .collect(),
+            "eval",
+            runs.iter().map(|r| r.path.display().to_string()).collect(),
+        )
+    } else if evaluated.is_empty() {
+        if specs == Specs::Holdout {
+            return Ok(None);
+        }
+        let tested: Vec<&&RunFolder> = runs.iter().filter(|r| r.latest_test.is_some()).collect();
+        if tested.is_empty() {
+            return Ok(None);
+        }
+        (
+            tested.iter().filter_map(|r| r.latest_test).collect(),
+            "test",
+            tested
+                .iter()
+                .map(|r| r.path.display().to_string())
+                .collect(),
+        )
+    } else {
+        let file = match specs {
+            Specs::Training => EVAL_FILE,
+            Specs::Holdout => HOLDOUT_EVAL_FILE,
+        };
+        let missing: Vec<String> = runs
+            .iter()
+            .filter(|r| report(r, specs).is_none())
+            .map(|r| r.path.display().to_string())
+            .collect();
+        return Err(bad_input(format!(
+            "a cell would mix runs with and without {file}; missing in: {}",
+            missing.join(", ")
+        )));
+    };
+    let summary = Summary::of(&values).map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(Some(Cell {
+        mean: summary.mean,
+        std: summary.std,
+        n: summary.n,
+        source,
+        p: None,
+        stars: "",
+        runs: names,
+        values,
+    }))
+}
+
+/// Stars every cell by Welch's t-test against the same cell of its row's SIAMS row (method
+/// siams, curriculum symbol, the scenario's default FiLM layers, the rest as the row's).
+fn add_significance(rows: &mut [Row]) {
+    let snapshot: Vec<Row> = rows.to_vec();
+    for row in rows.iter_mut() {
+        for (scenario, cells) in row.cells.iter_mut() {
+            let Ok(parsed) = scenario.parse::<Scenario>() else {
+                continue;
+            };
+            let mut wanted = row.keys.clone();
+            let film = serde_json::to_value(FilmLayers::last(parsed.film_last_layers()))
+                .unwrap_or(Value::Null);
+            for (key, value) in [
+                ("method", json!("siams")),
+                ("curriculum", json!("symbol")),
+                ("film_layers", film),
+            ] {
+                if wanted.contains_key(key) {
+                    wanted.insert(key.into(), value);
+                }
+            }
+            if wanted == row.keys {
+                continue; // the SIAMS row itself
+            }
+            let Some(reference) = snapshot.iter().find(|r| r.keys == wanted) else {
+                continue;
+            };
+            for (specs, cell) in cells.iter_mut() {
+                let Some(other) = reference.cells.get(scenario).and_then(|c| c.get(specs)) else {
+                    continue;
+                };
+                if let Ok(test) = welch_t_test(&cell.values, &other.values) {
+                    cell.p = Some(test.p_two_sided);
+                    cell.stars = stars(test.p_two_sided);
+                }
+            }
+        }
+    }
+}
+
+/// The table as Markdown: one column per key, then per scenario its training-specs and
+/// held-out-specs cells.
+pub fn markdown(table: &Table) -> String {
+    let mut header: Vec<String> = table.row_keys.clone();
+    let mut columns: Vec<(String, Specs)> = Vec::new();
+    for scenario in &table.scenarios {
+        let name = scenario.name();
+        for specs in [Specs::Training, Specs::Holdout] {
+            if table
+                .rows
+                .iter()
+                .any(|r| r.cells.get(name).is_some_and(|c| c.contains_key(&specs)))
+            {
+                header.push(match specs {
+                    Specs::Training => name.to_owned(),
+                    Specs::Holdout => format!("{name} held-out specs"),
+                });
+                columns.push((name.to_owned(), specs));
+            }
+        }
+    }
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for row in &table.rows {
+        let mut cells: Vec<String> = table
+            .row_keys
+            .iter()
+            .map(|k| match row.keys.get(k) {
+                Some(Value::String(s)) => s.clone(),
+                Some(v) => v.to_string(),
+                None => "–".into(),
+            })
+            .collect();
+        for (scenario, specs) in &columns {
+            cells.push(
+                row.cells
+                    .get(scenario)
+                    .and_then(|c| c.get(specs))
+                    .map_or_else(
+                        || "–".to_owned(),
+                        |c| {
+                            format!(
+                                "{:.2} ± {:.2}{} (n={}){}",
+                                c.mean,
+                                c.std,
+                                c.stars,
+                                c.n,
+                                if c.source == "test" { " †" } else { "" }
+                            )
+                        },
+                    ),
+            );
+        }
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    if table
+        .rows
+        .iter()
+        .flat_map(|r| r.cells.values().flat_map(|c| c.values()))
+        .any(|c| c.source == "test")
+    {
+        out.push_str("\n† not evaluated yet: the latest curriculum test's mean success.\n");
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(method: &str, scenario: Scenario, seed: u64, train: f32, held: f32) -> RunFolder {
+        let config = TrainConfig {
+            method: method.parse().unwrap(),
+            scenario,
+            seed,
+            ..TrainConfig::default()
+        };
+        let mut value = serde_json::to_value(&config).unwrap();
+        value["film_layers"] =
+            serde_json::to_value(FilmLayers::last(scenario.film_last_layers())).unwrap();
+        let mut fields = BTreeMap::new();
+        flatten("", &value, &mut fields);
+        let report = |mean_success| EvalReport {
+            tasks: Vec::new(),
+            mean_success,
+            region: Default::default(),
+            seeds: [1, 1],
+        };
+        RunFolder {
+            path: format!("runs/{method}-{scenario}-{seed}").into(),
+            config,
+            fields,
+            eval: Some(report(train)),
+            holdout: Some(report(held)),
+            latest_test: None,
+            tests: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn rows_are_methods_cells_are_seeds_and_stars_compare_with_siams() {
+        let mut runs = Vec::new();
+        for (seed, (s, n)) in [(0.95, 0.60), (0.93, 0.62), (0.97, 0.58)]
+            .iter()
+            .enumerate()
+        {
+            runs.push(run("siams", Scenario::Nav1, seed as u64, *s, s - 0.1));
+            runs.push(run("naive", Scenario::Nav1, seed as u64, *n, n - 0.1));
+        }
+        runs.push(run("siams", Scenario::Arm, 0, 0.8, 0.7));
+        let table = tabulate(&runs).unwrap();
+        assert_eq!(table.row_keys, ["method"]);
+        assert_eq!(table.rows.len(), 2);
+        let siams = &table.rows[0].cells["nav1"][&Specs::Training];
+        assert!((siams.mean - 0.95).abs() < 1e-6 && siams.n == 3);
+        assert!((siams.std - 0.02).abs() < 1e-6);
+        let naive = &table.rows[1].cells["nav1"][&Specs::Training];
+        assert_eq!(naive.stars, "**", "{naive:?}");
+        assert!(!table.rows[1].cells.contains_key("arm"));
+        let md = markdown(&table);
+        assert!(
+            md.starts_with("| method | nav1 | nav1 held-out specs | arm |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| siams | 0.95 ± 0.02 (n=3) | 0.85 ± 0.02 (n=3) | 0.80 ± 0.00 (n=1) |"),
+            "{md}"
+        );
+        assert!(md.contains("| naive | 0.60 ± 0.02** (n=3)"), "{md}");
+    }
+
+    #[test]
+    fn an_ablation_is_its_own_row_and_mixed_cells_are_refused() {
+        let mut runs = vec![
+            run("siams", Scenario::Nav2, 0, 0.9, 0.8),
+            run("siams", Scenario::Nav2, 1, 0.9, 0.8),
+        ];
+        let mut all = run("siams", Scenario::Nav2, 0, 0.8, 0.7);
+        all.fields.insert("film_layers".into(), json!("all"));
+        runs.push(all);
+        let table = tabulate(&runs).unwrap();
+        assert_eq!(table.row_keys, ["film_layers"]);
+        assert_eq!(table.rows.len(), 2);
+        runs[1].eval = None;
+        let err = tabulate(&runs).unwrap_err().to_string();
+        assert!(
+            err.contains("eval.json") && err.contains("siams-nav2-1"),
+            "{err}"
+        );
+    }
+}

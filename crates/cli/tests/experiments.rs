@@ -1,0 +1,196 @@
+//! End to end over the experiment harness: a tiny sweep (2 methods × 2 seeds) trains and
+//! evaluates every run, skips finished ones, resumes interrupted ones, and `siams table`,
+//! `siams plot` and `siams embed` read what it wrote.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn siams(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_siams"))
+        .args(args)
+        .output()
+        .expect("the siams binary runs")
+}
+
+/// Runs `args`, expects success, and parses every stdout line as JSON.
+fn lines(args: &[&str]) -> Vec<Value> {
+    let output = siams(args);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{args:?} failed: {stderr}");
+    String::from_utf8_lossy(&output.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is JSON"))
+        .collect()
+}
+
+const GRID: &str = r#"
+[base]
+obs = "state"
+total_steps = 128
+ppo = { envs = 2, steps = 32, epochs = 1, minibatch_size = 32 }
+test = { episodes_per_task = 1, every_updates = 1 }
+
+[grid]
+method = ["siams", "naive"]
+seed = [1, 2]
+
+[eval]
+episodes = 2
+"#;
+
+struct TempDir(PathBuf);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
+    let dir = TempDir(std::env::temp_dir().join(format!("siams-sweep-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&dir.0);
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let grid = dir.0.join("grid.toml");
+    std::fs::write(&grid, GRID).unwrap();
+    let out = dir.0.join("runs");
+    let sweep = || {
+        lines(&[
+            "sweep",
+            path(&grid),
+            "--out",
+            path(&out),
+            "--jobs",
+            "2",
+            "--quiet",
+        ])
+    };
+
+    let first = sweep();
+    let summary = first.last().unwrap();
+    assert_eq!(
+        (&summary["runs"], &summary["finished"], &summary["failed"]),
+        (&4.into(), &4.into(), &0.into())
+    );
+    let names = [
+        "method-siams_seed-1",
+        "method-siams_seed-2",
+        "method-naive_seed-1",
+        "method-naive_seed-2",
+    ];
+    for name in names {
+        let run = out.join(name);
+        for file in [
+            "config.json",
+            "checkpoint.bin",
+            "metrics.jsonl",
+            "eval.json",
+            "eval-holdout.json",
+            "sweep.jsonl",
+        ] {
+            assert!(run.join(file).exists(), "{name}/{file}");
+        }
+        let held: Value =
+            serde_json::from_str(&std::fs::read_to_string(run.join("eval-holdout.json")).unwrap())
+                .unwrap();
+        assert_eq!(held["region"], "holdout");
+    }
+    let before = std::fs::read(out.join(names[0]).join("checkpoint.bin")).unwrap();
+
+    // Everything is finished: nothing runs again.
+    let again = sweep();
+    assert_eq!(again.last().unwrap()["skipped"], 4);
+    assert_eq!(again.len(), 1, "no run line: {again:?}");
+
+    // A run interrupted before its evaluation resumes (training is done) and is evaluated; a
+    // start killed before its first checkpoint starts afresh, without its stale metrics.
+    std::fs::remove_file(out.join(names[1]).join("eval-holdout.json")).unwrap();
+    let fresh = out.join(names[2]);
+    std::fs::remove_file(fresh.join("checkpoint.bin")).unwrap();
+    std::fs::write(fresh.join("metrics.jsonl"), "{\"update\": 99}\n").unwrap();
+    let resumed = sweep();
+    assert_eq!(resumed.last().unwrap()["finished"], 2, "{resumed:?}");
+    assert!(out.join(names[1]).join("eval-holdout.json").exists());
+    let metrics = std::fs::read_to_string(fresh.join("metrics.jsonl")).unwrap();
+    assert_eq!(
+        metrics.lines().count(),
+        2,
+        "two updates, no stale line: {metrics}"
+    );
+    // The same seed gives the same run.
+    assert_eq!(
+        std::fs::read(out.join(names[0]).join("checkpoint.bin")).unwrap(),
+        before
+    );
+
+    // The table: two rows (the methods), two seeds a cell, both spec regions.
+    let table = lines(&["table", "--runs", path(&out), "--json"]);
+    let table = &table[0];
+    assert_eq!(table["row_keys"], serde_json::json!(["method"]));
+    assert_eq!(table["rows"].as_array().unwrap().len(), 2);
+    assert_eq!(table["rows"][0]["keys"]["method"], "siams");
+    assert_eq!(table["rows"][1]["cells"]["nav1"]["holdout"]["n"], 2);
+    let markdown = siams(&["table", "--runs", path(&out)]);
+    let markdown = String::from_utf8_lossy(&markdown.stdout);
+    assert!(
+        markdown.starts_with("| method | nav1 | nav1 held-out specs |"),
+        "{markdown}"
+    );
+
+    // The figures.
+    let figures_dir = dir.0.join("figures");
+    let figures = lines(&["plot", "--runs", path(&out), "--out", path(&figures_dir)]);
+    let kinds: Vec<&str> = figures
+        .iter()
+        .filter_map(|f| f["figure"].as_str())
+        .collect();
+    assert_eq!(kinds, ["curves", "heatmap", "heatmap"], "{figures:?}");
+    for f in &figures {
+        for key in ["png", "svg"] {
+            let file = PathBuf::from(f[key].as_str().unwrap());
+            assert!(std::fs::metadata(&file).unwrap().len() > 100, "{file:?}");
+        }
+    }
+
+    // Fig. 5 from one checkpoint.
+    let embed_dir = dir.0.join("embed");
+    let checkpoint = out.join(names[0]).join("checkpoint.bin");
+    let embedded = lines(&[
+        "embed",
+        "--checkpoint",
+        path(&checkpoint),
+        "--episodes",
+        "3",
+        "--out",
+        path(&embed_dir),
+    ]);
+    let points = embedded[0]["points"].as_u64().unwrap();
+    assert!(points >= 3, "{embedded:?}");
+    let csv = std::fs::read_to_string(embed_dir.join("embed.csv")).unwrap();
+    assert_eq!(csv.lines().count() as u64, points + 1);
+    assert!(csv.starts_with("episode,step,next_symbol,"));
+    for figure in ["fig5a.png", "fig5a.svg", "embed.json"] {
+        assert!(embed_dir.join(figure).exists(), "{figure}");
+    }
+}
+
+#[test]
+fn bad_grids_and_folders_are_refused() {
+    let dir = TempDir(std::env::temp_dir().join(format!("siams-badgrid-{}", std::process::id())));
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let grid = dir.0.join("grid.toml");
+    std::fs::write(&grid, "[grid]\nmethod = [\"siams\", \"banana\"]\n").unwrap();
+    let output = siams(&["sweep", path(&grid), "--out", path(&dir.0.join("runs"))]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("banana"));
+    let output = siams(&["table", "--runs", path(&dir.0.join("nowhere"))]);
+    assert_eq!(output.status.code(), Some(2));
+    let output = siams(&["embed", "--checkpoint", path(&grid), "--out", path(&dir.0)]);
+    assert_eq!(output.status.code(), Some(2));
+}
