@@ -124,6 +124,10 @@ export function startTraining() {
     drawLines($('train-chart-return'), [{ points: pts('ret'), colour: '#2b8a3e' }]);
     drawLines($('train-chart-sps'), [{ points: pts('sps'), colour: '#7048e8' }]);
     drawHeatmap($('train-heatmap'), heatmap);
+    const sample = heatmap.tasks_per_level;
+    $('train-heat-sample').textContent = sample
+      ? `Each test runs a fresh sample of ${sample} tasks per level (the paper tests all; siams samples here to keep tests short).`
+      : '';
   }
 
   function render() {

@@ -259,9 +259,6 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     if request.jobs == 0 {
         return Err(bad_input("--jobs must be at least 1"));
     }
-    fs::create_dir_all(&request.out)
-        .with_context(|| format!("creating {}", request.out.display()))?;
-    fs::write(request.out.join("grid.toml"), &text).context("copying the grid")?;
     let statuses: Vec<RunStatus> = runs
         .iter()
         .map(|r| status(&request.out.join(&r.name), &r.config))
@@ -276,6 +273,9 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
         }
         return Ok(());
     }
+    fs::create_dir_all(&request.out)
+        .with_context(|| format!("creating {}", request.out.display()))?;
+    fs::write(request.out.join("grid.toml"), &text).context("copying the grid")?;
     let todo: Vec<usize> = (0..runs.len())
         .filter(|&i| statuses[i] != RunStatus::Finished)
         .collect();

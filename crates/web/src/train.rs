@@ -85,6 +85,10 @@ pub struct Heatmap {
     pub tasks: Vec<HeatTask>,
     /// The columns, oldest first.
     pub tests: Vec<HeatTest>,
+    /// How many tasks per level each test samples (`null`: all of them, as the paper). The
+    /// project samples nav2's tests (see `TestConfig::tasks_per_level`), so most of its cells
+    /// stay blank.
+    pub tasks_per_level: Option<usize>,
 }
 
 /// Where a session stands.
@@ -203,7 +207,11 @@ impl TrainSession {
                     .collect(),
             })
             .collect();
-        Heatmap { tasks, tests }
+        Heatmap {
+            tasks,
+            tests,
+            tasks_per_level: self.trainer.config().test_tasks_per_level(),
+        }
     }
 }
 
@@ -227,6 +235,7 @@ pub(crate) mod tests {
         let mut s = TrainSession::new(TINY, device, backend).unwrap();
         let h = s.heatmap();
         assert!(h.tests.is_empty());
+        assert_eq!(h.tasks_per_level, None, "nav1 tests every task");
         assert!(h.tasks.iter().any(|t| t.level == 1) && h.tasks.iter().any(|t| t.level == 2));
         let first = block_on(s.step()).unwrap();
         assert_eq!((first.metrics.update, first.done), (1, false));
