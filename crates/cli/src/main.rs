@@ -218,8 +218,11 @@ struct TableArgs {
     #[arg(long)]
     runs: PathBuf,
     /// Print JSON (the row keys and every cell with its runs and p-value) instead of Markdown.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "markdown")]
     json: bool,
+    /// Print the Markdown table (the default).
+    #[arg(long)]
+    markdown: bool,
 }
 
 /// `siams env …`.
@@ -493,7 +496,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Table(args) => {
             let runs = table::read_runs(&args.runs)?;
             let table = table::tabulate(&runs)?;
-            if args.json {
+            if args.json && !args.markdown {
                 output::write_json_line(out, &table)
             } else {
                 out.write_all(table::markdown(&table).as_bytes())?;

@@ -6,7 +6,8 @@
 //! obs = "state"
 //! total_steps = 2_000_000
 //!
-//! [grid]                      # every combination of these TrainConfig fields
+//! [grid]                      # every combination of these TrainConfig fields (dotted
+//!                             # keys reach inside: "ppo.lr" = [3e-4, 1e-3])
 //! scenario = ["nav1", "arm"]
 //! method = ["siams", "naive"]
 //! seed = [1, 2, 3]
@@ -26,7 +27,9 @@
 //! deterministic whatever runs beside them (burn's initialisation seed is process-global) and
 //! one failing run does not stop the others. A run with `eval.json` (and `eval-holdout.json`
 //! when due) is finished and skipped; one with a checkpoint resumes; one without starts afresh,
-//! after clearing what an earlier start left before its first checkpoint. Each run is
+//! after clearing what an earlier start left before its first checkpoint. A changed budget
+//! trains on (or stops) and evaluates again; any other change of a started run's config is
+//! refused. Each run is
 //! single-threaded unless the base config sets `threads`.
 
 use std::fs;
@@ -140,7 +143,8 @@ pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
         }
         for ((key, values), &pick) in axes.iter().zip(&picks) {
             let value = &values[pick];
-            config[key] = value.clone();
+            set_path(&mut config, key, value.clone())
+                .map_err(|e| bad_input(format!("the grid: grid.\"{key}\": {e}")))?;
             parts.push(format!("{key}-{}", name_part(value)));
         }
         let name = if parts.is_empty() {
@@ -183,6 +187,29 @@ fn grid_axes(file: &toml::Table) -> Result<Vec<(String, Vec<Value>)>> {
         .collect()
 }
 
+/// Sets the field at the dotted `path` (`ppo.entropy_coef`) of the JSON object `config`,
+/// creating the tables on the way.
+fn set_path(config: &mut Value, path: &str, value: Value) -> Result<(), String> {
+    let mut at = config;
+    let mut parts = path.split('.').peekable();
+    while let Some(part) = parts.next() {
+        if part.is_empty() {
+            return Err("an empty field name".into());
+        }
+        let Value::Object(map) = at else {
+            return Err(format!("`{part}` is inside a value that is not a table"));
+        };
+        if parts.peek().is_none() {
+            map.insert(part.to_owned(), value);
+            return Ok(());
+        }
+        at = map
+            .entry(part.to_owned())
+            .or_insert_with(|| Value::Object(serde_json::Map::new()));
+    }
+    Ok(())
+}
+
 /// A grid value as it appears in a folder name: strings bare, anything else as JSON, with
 /// characters a path cannot hold replaced.
 fn name_part(value: &Value) -> String {
@@ -222,16 +249,35 @@ fn eval_files(config: &TrainConfig) -> Vec<&'static str> {
     }
 }
 
-/// The status of the run in `folder`.
-pub fn status(folder: &Path, config: &TrainConfig) -> RunStatus {
+/// The status of the run in `folder`. A run started with another config than the grid's
+/// (its budget aside, which may change) is an error: its results would not be the grid's.
+pub fn status(folder: &Path, config: &TrainConfig) -> Result<RunStatus> {
     if !folder.join(CHECKPOINT_FILE).exists() {
-        return RunStatus::Fresh;
+        return Ok(RunStatus::Fresh);
     }
-    if eval_files(config).iter().all(|f| folder.join(f).exists()) {
+    if let Ok(text) = fs::read_to_string(folder.join(SWEEP_CONFIG_FILE)) {
+        let mut started: TrainConfig = serde_json::from_str(&text)
+            .with_context(|| format!("{}", folder.join(SWEEP_CONFIG_FILE).display()))?;
+        started.total_steps = config.total_steps;
+        if &started != config {
+            return Err(bad_input(format!(
+                "{} was started with another config than the grid gives it now: restore the \
+                 grid, or remove the folder to start the run again",
+                folder.display()
+            )));
+        }
+    }
+    // Trained to the grid's budget (a raised budget trains on and evaluates again).
+    let budget = fs::read_to_string(folder.join(CONFIG_FILE))
+        .ok()
+        .and_then(|text| serde_json::from_str::<TrainConfig>(&text).ok())
+        .and_then(|c| c.total_steps);
+    let evaluated = eval_files(config).iter().all(|f| folder.join(f).exists());
+    Ok(if evaluated && budget == Some(config.step_budget()) {
         RunStatus::Finished
     } else {
         RunStatus::Started
-    }
+    })
 }
 
 /// How `siams sweep` runs.
@@ -262,7 +308,7 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     let statuses: Vec<RunStatus> = runs
         .iter()
         .map(|r| status(&request.out.join(&r.name), &r.config))
-        .collect();
+        .collect::<Result<_>>()?;
     if request.dry_run {
         for (run, status) in runs.iter().zip(&statuses) {
             write_json_line(
@@ -512,6 +558,13 @@ episodes = 2
         assert_eq!(runs[3].config.method, siams_policy::Method::Naive);
         assert_eq!(runs[0].config.threads, 1, "single-threaded by default");
         assert_eq!(runs[0].config.ppo.envs, 2);
+        // Dotted keys reach into the tables, keeping the base's other fields.
+        let nested =
+            format!("{GRID}\n").replace("seed = [1, 2]", "seed = [1, 2]\n\"ppo.lr\" = [0.001]");
+        let (runs, _) = plan(&nested).unwrap();
+        assert_eq!(runs[0].name, "method-siams_seed-1_ppo.lr-0.001");
+        assert_eq!((runs[0].config.ppo.lr, runs[0].config.ppo.envs), (0.001, 2));
+        assert!(plan(&GRID.replace("seed = [1, 2]", "\"obs.x\" = [1]")).is_err());
     }
 
     #[test]

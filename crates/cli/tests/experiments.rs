@@ -129,6 +129,17 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
         before
     );
 
+    // A grid that changed a started run's config is refused; a changed budget is not.
+    std::fs::write(
+        &grid,
+        GRID.replace("episodes_per_task = 1", "episodes_per_task = 2"),
+    )
+    .unwrap();
+    let output = siams(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("another config"));
+    std::fs::write(&grid, GRID).unwrap();
+
     // The table: two rows (the methods), two seeds a cell, both spec regions.
     let table = lines(&["table", "--runs", path(&out), "--json"]);
     let table = &table[0];
@@ -178,6 +189,21 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     for figure in ["fig5a.png", "fig5a.svg", "embed.json"] {
         assert!(embed_dir.join(figure).exists(), "{figure}");
     }
+
+    // A raised budget trains every run on and evaluates it again.
+    std::fs::write(
+        &grid,
+        GRID.replace("total_steps = 128", "total_steps = 192"),
+    )
+    .unwrap();
+    let longer = sweep();
+    assert_eq!(longer.last().unwrap()["finished"], 4, "{longer:?}");
+    let config: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join(names[0]).join("config.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(config["total_steps"], 192);
+    assert_eq!(sweep().last().unwrap()["skipped"], 4);
 }
 
 #[test]

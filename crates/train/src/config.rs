@@ -43,9 +43,11 @@ pub struct PpoConfig {
     /// Clip the value loss around the rollout's values with the same ε (on).
     pub clip_value: bool,
     /// Entropy bonus coefficient; unset is [`DISCRETE_ENTROPY_COEF`] (LTL2Action's 0.01) for
-    /// the rooms' discrete actions and 0 for the arm's continuous ones (CleanRL's continuous
-    /// PPO): under a bonus the state-independent log σ of a Gaussian grows without bound when
-    /// the environment clips the actions (measured: entropy 4 → 25 over 2.3 M arm steps).
+    /// the rooms' discrete actions and [`CONTINUOUS_ENTROPY_COEF`] (0.001) for the arm's
+    /// continuous ones. Measured on the arm (SIAMS, seed 1): at 0.01 the state-independent
+    /// log σ grows without bound (entropy 4 → 25 over 2.3 M steps, test success at chance,
+    /// 0.2), as the environment clips the actions; at 0 level 1 passes only at 3.7 M steps and
+    /// level 2 collapses (entropy down to −3, success 0.2); at 0.001 both levels pass by 1.2 M.
     pub entropy_coef: Option<f32>,
     /// Value loss coefficient (0.5).
     pub value_coef: f32,
@@ -86,6 +88,9 @@ impl PpoConfig {
 
 /// The entropy bonus of discrete-action runs when the config leaves it unset (LTL2Action's).
 pub const DISCRETE_ENTROPY_COEF: f32 = 0.01;
+/// The entropy bonus of the arm's continuous-action runs when the config leaves it unset
+/// (see [`PpoConfig::entropy_coef`] for the measurements behind it).
+pub const CONTINUOUS_ENTROPY_COEF: f32 = 0.001;
 
 /// The curriculum strategy (paper §VI-A, "Curriculum strategy").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -282,10 +287,10 @@ impl TrainConfig {
     }
 
     /// The entropy bonus: [`PpoConfig::entropy_coef`], or the default of the scenario's action
-    /// space (0 for the arm's continuous actions, [`DISCRETE_ENTROPY_COEF`] otherwise).
+    /// space ([`CONTINUOUS_ENTROPY_COEF`] for the arm, [`DISCRETE_ENTROPY_COEF`] otherwise).
     pub fn entropy_coef(&self) -> f32 {
         self.ppo.entropy_coef.unwrap_or(match self.scenario {
-            Scenario::Arm => 0.0,
+            Scenario::Arm => CONTINUOUS_ENTROPY_COEF,
             Scenario::Nav1 | Scenario::Nav2 => DISCRETE_ENTROPY_COEF,
         })
     }
@@ -401,12 +406,12 @@ mod tests {
             ..TrainConfig::default()
         };
         assert_eq!(nav2.test_tasks_per_level(), Some(24));
-        // Continuous actions train without an entropy bonus unless one is asked for.
+        // Continuous actions train with a smaller entropy bonus unless one is asked for.
         let arm = TrainConfig {
             scenario: Scenario::Arm,
             ..TrainConfig::default()
         };
-        assert_eq!((arm.entropy_coef(), c.entropy_coef()), (0.0, 0.01));
+        assert_eq!((arm.entropy_coef(), c.entropy_coef()), (0.001, 0.01));
         let mut asked = arm.clone();
         asked.ppo.entropy_coef = Some(0.003);
         assert_eq!(asked.entropy_coef(), 0.003);

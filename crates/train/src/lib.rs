@@ -87,8 +87,8 @@ pub use block::block_on;
 pub use block::now_or_never;
 pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
 pub use config::{
-    CurriculumKind, DISCRETE_ENTROPY_COEF, PpoConfig, TestConfig, TrainConfig,
-    default_test_tasks_per_level,
+    CONTINUOUS_ENTROPY_COEF, CurriculumKind, DISCRETE_ENTROPY_COEF, PpoConfig, TestConfig,
+    TrainConfig, default_test_tasks_per_level,
 };
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use error::TrainError;
