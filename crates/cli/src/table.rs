@@ -227,13 +227,18 @@ pub fn row_keys(runs: &[RunFolder]) -> Vec<String> {
 /// A row's label: its key values joined by ` · ` (strings bare).
 pub fn row_label(keys: &[String], fields: &BTreeMap<String, Value>) -> String {
     keys.iter()
-        .map(|k| match fields.get(k) {
-            Some(Value::String(s)) => s.clone(),
-            Some(v) => v.to_string(),
-            None => "–".into(),
-        })
+        .map(|k| key_text(fields.get(k)))
         .collect::<Vec<_>>()
         .join(" · ")
+}
+
+/// A row key's value as text: strings bare, anything else as JSON, `–` when absent.
+fn key_text(value: Option<&Value>) -> String {
+    match value {
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+        None => "–".into(),
+    }
 }
 
 /// Which evaluation a column reads.
@@ -268,6 +273,21 @@ pub struct Cell {
     pub values: Vec<f64>,
 }
 
+/// How fast a row's runs finished the curriculum: the environment steps at the first test
+/// that covered every level and passed (the symbol curriculum's last level, the anti
+/// curriculum's level 1, any passing test without a curriculum).
+#[derive(Clone, Debug, Serialize)]
+pub struct Completion {
+    /// Runs that finished.
+    pub finished: usize,
+    /// Runs in the cell.
+    pub runs: usize,
+    /// Mean steps over the runs that finished (`null` when none did).
+    pub mean_steps: Option<f64>,
+    /// Their sample std.
+    pub std_steps: Option<f64>,
+}
+
 /// One row: its key values and its cells by scenario and specs.
 #[derive(Clone, Debug, Serialize)]
 pub struct Row {
@@ -275,6 +295,36 @@ pub struct Row {
     pub keys: BTreeMap<String, Value>,
     /// The cells.
     pub cells: BTreeMap<String, BTreeMap<Specs, Cell>>,
+    /// Per scenario: how fast the runs finished the curriculum.
+    pub completion: BTreeMap<String, Completion>,
+}
+
+/// The environment steps at which `run` finished its curriculum, if it did.
+pub fn completed_at(run: &RunFolder) -> Option<u64> {
+    let max_level = run.config.scenario.max_level();
+    let threshold = f64::from(run.config.test.threshold);
+    run.tests
+        .iter()
+        .find(|t| {
+            (1..=max_level).all(|level| t.tasks.iter().any(|task| task.1 == level))
+                && t.mean_success > threshold
+        })
+        .map(|t| t.env_steps)
+}
+
+fn completion_of(runs: &[&RunFolder]) -> Completion {
+    let steps: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| completed_at(r))
+        .map(|s| s as f64)
+        .collect();
+    let summary = Summary::of(&steps).ok();
+    Completion {
+        finished: steps.len(),
+        runs: runs.len(),
+        mean_steps: summary.map(|s| s.mean),
+        std_steps: summary.map(|s| s.std),
+    }
 }
 
 /// The table: its row keys and rows, in order.
@@ -307,6 +357,7 @@ pub fn tabulate(runs: &[RunFolder]) -> Result<Table> {
     let mut rows = Vec::new();
     for members in groups.values() {
         let mut cells = BTreeMap::new();
+        let mut completion = BTreeMap::new();
         for scenario in &scenarios {
             let runs: Vec<&RunFolder> = members
                 .iter()
@@ -323,6 +374,7 @@ pub fn tabulate(runs: &[RunFolder]) -> Result<Table> {
                 }
             }
             cells.insert(scenario.name().to_owned(), by_specs);
+            completion.insert(scenario.name().to_owned(), completion_of(&runs));
         }
         let first = members[0];
         rows.push(Row {
@@ -336,6 +388,7 @@ pub fn tabulate(runs: &[RunFolder]) -> Result<Table> {
                 })
                 .collect(),
             cells,
+            completion,
         });
     }
     add_significance(&mut rows);
@@ -499,11 +552,7 @@ pub fn markdown(table: &Table) -> String {
         let mut cells: Vec<String> = table
             .row_keys
             .iter()
-            .map(|k| match row.keys.get(k) {
-                Some(Value::String(s)) => s.clone(),
-                Some(v) => v.to_string(),
-                None => "–".into(),
-            })
+            .map(|k| key_text(row.keys.get(k)))
             .collect();
         for (scenario, specs) in &columns {
             cells.push(
@@ -534,6 +583,42 @@ pub fn markdown(table: &Table) -> String {
         .any(|c| c.source == "test")
     {
         out.push_str("\n† not evaluated yet: the latest curriculum test's mean success.\n");
+    }
+    // How fast: steps until the curriculum's last test passed.
+    let mut header: Vec<String> = table.row_keys.clone();
+    header.extend(
+        table
+            .scenarios
+            .iter()
+            .map(|s| format!("{s}: steps to finish the curriculum")),
+    );
+    out.push_str(&format!(
+        "\n| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    ));
+    for row in &table.rows {
+        let mut cells: Vec<String> = table
+            .row_keys
+            .iter()
+            .map(|k| key_text(row.keys.get(k)))
+            .collect();
+        for scenario in &table.scenarios {
+            cells.push(row.completion.get(scenario.name()).map_or_else(
+                || "–".to_owned(),
+                |c| match (c.mean_steps, c.std_steps) {
+                    (Some(mean), Some(std)) => format!(
+                        "{:.2} M ± {:.2} M ({}/{} finished)",
+                        mean / 1e6,
+                        std / 1e6,
+                        c.finished,
+                        c.runs
+                    ),
+                    _ => format!("– (0/{} finished)", c.runs),
+                },
+            ));
+        }
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
     }
     out
 }
@@ -601,6 +686,32 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("| naive | 0.60 ± 0.02** (n=3)"), "{md}");
+    }
+
+    #[test]
+    fn a_run_finishes_its_curriculum_at_the_first_passing_test_of_every_level() {
+        let mut r = run("siams", Scenario::Nav1, 0, 0.9, 0.9);
+        let test = |env_steps, levels: &[usize], mean_success| TestPoint {
+            env_steps,
+            mean_success,
+            tasks: levels
+                .iter()
+                .map(|&l| (format!("t{l}"), l, mean_success))
+                .collect(),
+        };
+        r.tests = vec![
+            test(100, &[1], 0.95),
+            test(200, &[1, 2, 3, 4], 0.85),
+            test(300, &[1, 2, 3, 4], 0.95),
+            test(400, &[1, 2, 3, 4], 0.99),
+        ];
+        assert_eq!(completed_at(&r), Some(300));
+        r.tests.truncate(2);
+        assert_eq!(completed_at(&r), None);
+        let table = tabulate(&[r]).unwrap();
+        let c = &table.rows[0].completion["nav1"];
+        assert_eq!((c.finished, c.runs, c.mean_steps), (0, 1, None));
+        assert!(markdown(&table).contains("| – (0/1 finished) |"));
     }
 
     #[test]
