@@ -24,6 +24,9 @@ const NUMBERS = {
   'train-total': [['total_steps'], parseInt],
 };
 
+/** Form fields that may stay empty: the trainer then uses the scenario's default. */
+const OPTIONAL = new Set(['train-entropy']);
+
 /** The TrainConfig the form describes; throws a message naming a field that is not a number. */
 export function configFromForm() {
   const scenario = $('train-scenario').value;
@@ -37,6 +40,8 @@ export function configFromForm() {
   };
   for (const [id, [path, parse]] of Object.entries(NUMBERS)) {
     const input = $(id);
+    // An empty optional field leaves the scenario's default to the trainer.
+    if (OPTIONAL.has(id) && input.value.trim() === '') continue;
     const value = parse(input.value);
     if (!Number.isFinite(value) || value < 0) {
       const name = input.labels?.[0]?.textContent ?? id;

@@ -256,13 +256,6 @@ mod tests {
             })
             .collect();
         assert!(next.iter().all(|&n| n == next[0]));
-        // `All` draws exactly what `sample` draws.
-        let mut a = ChaCha8Rng::seed_from_u64(5);
-        let mut b = ChaCha8Rng::seed_from_u64(5);
-        assert_eq!(
-            ranges.sample_in(SpecKind::Area, &SpecRegion::All, &mut a),
-            ranges.sample(SpecKind::Area, &mut b)
-        );
     }
 
     #[test]

@@ -490,31 +490,7 @@ impl SpecRanges {
     /// θ, r_d; reach distance — fixed fields included, so the RNG stream advances the same
     /// whatever the ranges.
     pub fn sample<R: Rng + ?Sized>(&self, kind: SpecKind, rng: &mut R) -> SymbolSpec {
-        match kind {
-            SpecKind::Area => {
-                let r = &self.area;
-                let d = r.d.sample(rng);
-                let theta_deg = r.theta_deg.sample(rng);
-                let r_d = r.r_d.sample(rng);
-                SymbolSpec::Area(AreaSpec { d, theta_deg, r_d })
-            }
-            SpecKind::Cone => {
-                let r = &self.cone;
-                let d = r.d.sample(rng);
-                let r_c = r.r_c.sample(rng);
-                let theta_deg = r.theta_deg.sample(rng);
-                let r_d = r.r_d.sample(rng);
-                SymbolSpec::Cone(ConeSpec {
-                    d,
-                    r_c,
-                    theta_deg,
-                    r_d,
-                })
-            }
-            SpecKind::Reach => SymbolSpec::Reach(ReachSpec {
-                distance: self.reach.distance.sample(rng),
-            }),
-        }
+        self.sample_in(kind, &crate::SpecRegion::All, rng)
     }
 
     /// `spec` with every field held inside its range (NaN becomes the range's minimum): what
