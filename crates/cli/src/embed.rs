@@ -8,7 +8,7 @@
 //! (episode, step, next symbol, its spec's fields, the three components), `embed.json` (what
 //! was run, the explained variance ratios, the components) and the figures `fig5a` (points
 //! coloured by next symbol) and `fig5b` (only the steps whose next symbol is a letter or cone
-//! spec, coloured by the spec: θ as hue, d as brightness), PNG and SVG.
+//! spec, coloured by the spec: θ as hue from red to violet, d as brightness), PNG and SVG.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -25,6 +25,9 @@ use crate::output::{bad_input, write_json_line};
 
 /// XORed into the seed for the embedding rollouts' starts: never a training or test episode.
 pub const EMBED_STREAM: u64 = 0xE3B0_5EED_E3B0_5EED;
+/// The part of the hue circle θ spans in Fig. 5 (b): red at the lowest θ to violet at the
+/// highest, never wrapping back to red.
+const HUE_SPAN: f64 = 0.75;
 /// The most episodes one call collects.
 pub const MAX_EPISODES: usize = 100_000;
 
@@ -124,9 +127,10 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
             ),
             SymbolSpec::Reach(_) => continue,
         };
-        // normalise maps to [-1, 1]; the colour map reads [0, 1].
-        let colour = hue_brightness(f64::from(theta + 1.0) / 2.0, f64::from(d + 1.0) / 2.0)
-            .map_err(|e| anyhow!("{e}"))?;
+        // normalise maps to [-1, 1]; θ's hue runs from red (lowest) to violet (highest), three
+        // quarters of the circle, so the two ends of the range never share a colour.
+        let hue = f64::from(theta + 1.0) / 2.0 * HUE_SPAN;
+        let colour = hue_brightness(hue, f64::from(d + 1.0) / 2.0).map_err(|e| anyhow!("{e}"))?;
         spec_points.push(ScatterPoint {
             xyz: *xyz,
             colour: PointColour::Rgb(colour),
