@@ -51,6 +51,8 @@ pub struct TrainRequest {
 /// end: `{"out", "updates", "env_steps", "level", "test_success", "seconds"}`.
 pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     let checkpoint = request.out.join(CHECKPOINT_FILE);
+    // Held until the run ends (the OS releases it if the process dies).
+    let _lock = lock_folder(&request.out)?;
     let mut trainer = if request.resume {
         if !checkpoint.exists() {
             return Err(bad_input(format!(
@@ -75,6 +77,20 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             return Err(bad_input(format!(
                 "{} already holds a run: pass --resume to continue it or choose another --out",
                 request.out.display()
+            )));
+        }
+        // Regression: a fresh run used to append to what a run killed before its first
+        // checkpoint left behind.
+        let leftovers: Vec<&str> = [METRICS_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE]
+            .into_iter()
+            .filter(|f| request.out.join(f).exists())
+            .collect();
+        if !leftovers.is_empty() {
+            return Err(bad_input(format!(
+                "{} holds {} but no checkpoint (a run stopped before its first one?): remove \
+                 them or choose another --out",
+                request.out.display(),
+                leftovers.join(", ")
             )));
         }
         request
@@ -129,6 +145,31 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             "seconds": started.elapsed().as_secs_f64(),
         }),
     )
+}
+
+/// The lock file of a run folder.
+pub const LOCK_FILE: &str = ".lock";
+
+/// Creates `folder` if needed and takes its lock: a second run on the same folder is refused
+/// while the first runs.
+fn lock_folder(folder: &Path) -> Result<fs::File> {
+    fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(folder.join(LOCK_FILE))
+        .with_context(|| format!("opening {}", folder.join(LOCK_FILE).display()))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(fs::TryLockError::WouldBlock) => Err(bad_input(format!(
+            "{} is in use by another run (its {LOCK_FILE} is held)",
+            folder.display()
+        ))),
+        Err(fs::TryLockError::Error(e)) => {
+            Err(anyhow::Error::new(e).context(format!("locking {}", folder.display())))
+        }
+    }
 }
 
 /// Keeps only the metrics lines of updates the checkpoint holds: a run stopped between two

@@ -677,6 +677,55 @@ fn train_keeps_the_config_files_values_unless_a_flag_is_given() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Regression: a fresh run appended to the metrics a run killed before its first checkpoint
+/// left, and two runs could train into one folder at once.
+#[test]
+fn a_run_folder_is_locked_and_leftovers_are_refused() {
+    let dir = std::env::temp_dir().join(format!("siams-lock-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let train = |out: &std::path::Path| {
+        bad_input(&[
+            "train",
+            "--obs",
+            "state",
+            "--steps",
+            "64",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let stale = dir.join("stale");
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join("metrics.jsonl"), "{\"update\":1}\n").unwrap();
+    let output = train(&stale);
+    assert!(
+        stderr(&output).contains("metrics.jsonl"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(
+        std::fs::read_to_string(stale.join("metrics.jsonl")).unwrap(),
+        "{\"update\":1}\n",
+        "nothing is changed"
+    );
+    let busy = dir.join("busy");
+    std::fs::create_dir_all(&busy).unwrap();
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(busy.join(".lock"))
+        .unwrap();
+    lock.lock().unwrap();
+    let output = train(&busy);
+    assert!(stderr(&output).contains("in use"), "{}", stderr(&output));
+    assert!(!busy.join("config.json").exists());
+    drop(lock);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn env_obs_shows_a_state_that_no_spec_changes() {
     let obs = |specs: &[&str]| {
