@@ -24,7 +24,7 @@ find runs -name eval.json -printf '%h\n' | sort | while read -r run; do
 done
 find runs -name grid.toml | while read -r grid; do
   case "$grid" in
-    runs/pilots/*) out="docs/results/pilot-runs/${grid#runs/pilots/}" ;;
+    runs/pilots/*) continue ;; # pilots' grids are in docs/results/grids/pilots
     *) out="$dest/${grid#runs/}" ;;
   esac
   mkdir -p "$(dirname "$out")"
@@ -34,7 +34,7 @@ done
 "$siams" table --runs "$dest" --json > docs/results/table.json
 rm -rf docs/results/figures
 "$siams" plot --runs "$dest" --out docs/results/figures > /dev/null
-if [ -d docs/results/pilot-runs ]; then
+if [ -n "$(find docs/results/pilot-runs -name eval.json 2>/dev/null)" ]; then
   "$siams" table --runs docs/results/pilot-runs > docs/results/pilot-table.md
 fi
 echo "collected $(find "$dest" -name eval.json | wc -l) runs"

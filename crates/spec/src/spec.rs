@@ -157,7 +157,7 @@ pub enum SymbolSpec {
 }
 
 /// The detectable region a spec describes for one anchor, in world coordinates: what ψ tests,
-/// and what the environment draws and builds features from.
+/// and what the environment draws and scripted controllers steer to.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Target {
     /// A disc on the floor, plus a heading condition for area specs.

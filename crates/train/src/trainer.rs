@@ -717,7 +717,8 @@ impl Trainer {
                     env.set_task_source(TaskSource::Curriculum { level });
                 }
             }
-            // Anti picks each episode's task when the previous one ends (see `initial_source`).
+            // Anti picks each episode's task when the previous one ends
+            // (`CurriculumState::task_source`).
             CurriculumKind::Anti => {}
         }
     }
