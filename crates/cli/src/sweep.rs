@@ -41,13 +41,14 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
 use serde_json::{Value, json};
 use siams_train::TrainConfig;
 
 use crate::output::{bad_input, write_json_line};
-use crate::train::{CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
+use crate::train::{
+    CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE, progress_bar,
+};
 
 /// The config a sweep run was started with.
 pub const SWEEP_CONFIG_FILE: &str = "sweep-config.json";
@@ -328,7 +329,7 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     let skipped = runs.len() - todo.len();
     let exe = std::env::current_exe().context("finding the siams binary")?;
     let total: u64 = runs.iter().map(|r| r.config.step_budget()).sum();
-    let bar = grid_bar(request.progress, total);
+    let bar = progress_bar(request.progress, total, 0, "grid steps");
     let next = AtomicUsize::new(0);
     let lines: Mutex<Vec<Value>> = Mutex::new(Vec::new());
     let failed = AtomicUsize::new(0);
@@ -505,21 +506,6 @@ pub fn latest_env_steps(folder: &Path) -> u64 {
         .filter_map(|l| serde_json::from_str::<Value>(l).ok())
         .find_map(|v| v["env_steps"].as_u64())
         .unwrap_or(0)
-}
-
-fn grid_bar(show: bool, total: u64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {human_pos}/{human_len} grid steps  {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
-    );
-    bar
 }
 
 #[cfg(test)]

@@ -45,10 +45,15 @@ pub struct RunFolder {
     pub eval: Option<EvalReport>,
     /// The evaluation on held-out specs, if done.
     pub holdout: Option<EvalReport>,
-    /// The latest curriculum test's mean success, if any ran.
-    pub latest_test: Option<f64>,
     /// Every curriculum test the metrics hold, oldest first.
     pub tests: Vec<TestPoint>,
+}
+
+impl RunFolder {
+    /// The latest curriculum test's mean success, if any ran.
+    pub fn latest_test(&self) -> Option<f64> {
+        self.tests.last().map(|t| t.mean_success)
+    }
 }
 
 /// One curriculum test of a run, as its metrics log it.
@@ -122,7 +127,6 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
         path: folder.to_path_buf(),
         eval: read_eval(EVAL_FILE)?,
         holdout: read_eval(HOLDOUT_EVAL_FILE)?,
-        latest_test: tests.last().map(|t| t.mean_success),
         tests,
         fields,
         config,
@@ -442,12 +446,12 @@ fn cell_of(runs: &[&RunFolder], specs: Specs) -> Result<Option<Cell>> {
         if specs == Specs::Holdout {
             return Ok(None);
         }
-        let tested: Vec<&&RunFolder> = runs.iter().filter(|r| r.latest_test.is_some()).collect();
+        let tested: Vec<&&RunFolder> = runs.iter().filter(|r| r.latest_test().is_some()).collect();
         if tested.is_empty() {
             return Ok(None);
         }
         (
-            tested.iter().filter_map(|r| r.latest_test).collect(),
+            tested.iter().filter_map(|r| r.latest_test()).collect(),
             "test",
             tested
                 .iter()
@@ -651,7 +655,6 @@ mod tests {
             fields,
             eval: Some(report(train)),
             holdout: Some(report(held)),
-            latest_test: None,
             tests: Vec::new(),
         }
     }

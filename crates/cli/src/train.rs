@@ -112,7 +112,7 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         .open(request.out.join(METRICS_FILE))
         .with_context(|| format!("opening {}", request.out.join(METRICS_FILE).display()))?;
     let total = trainer.config().step_budget();
-    let bar = progress_bar(request.progress, total, trainer.env_steps());
+    let bar = progress_bar(request.progress, total, trainer.env_steps(), "steps");
     let started = web_time::Instant::now();
     let every = request.checkpoint_every.max(1);
     while !trainer.done() {
@@ -205,15 +205,16 @@ fn save(trainer: &Trainer, path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn progress_bar(show: bool, total: u64, position: u64) -> ProgressBar {
+/// A bar on stderr counting `what` up to `total` from `position` (hidden unless `show`).
+pub(crate) fn progress_bar(show: bool, total: u64, position: u64, what: &str) -> ProgressBar {
     if !show {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(total);
     bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {human_pos}/{human_len} steps  {msg}",
-        )
+        ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{bar:30}}] {{human_pos}}/{{human_len}} {what}  {{msg}}"
+        ))
         .unwrap_or_else(|_| ProgressStyle::default_bar())
         .progress_chars("=> "),
     );

@@ -93,18 +93,13 @@ impl Holdout {
         ];
         for (field, held, range) in kinds {
             let Some(held) = held else { continue };
+            held.check_range(field, false)?;
             let invalid = |reason| SpecError::InvalidRange {
                 field,
                 min: held.min,
                 max: held.max,
                 reason,
             };
-            if !held.min.is_finite() || !held.max.is_finite() {
-                return Err(invalid("bounds must be finite"));
-            }
-            if held.min > held.max {
-                return Err(invalid("min must not exceed max"));
-            }
             if held.min < range.min || held.max > range.max {
                 return Err(invalid("the held-out interval must lie inside the θ range"));
             }

@@ -113,7 +113,7 @@ impl Range {
     }
 
     /// Checks the range itself: finite bounds, `min ≤ max`, and `min ≥ 0` when `length`.
-    fn check_range(&self, field: &'static str, length: bool) -> Result<(), SpecError> {
+    pub(crate) fn check_range(&self, field: &'static str, length: bool) -> Result<(), SpecError> {
         let invalid = |reason| SpecError::InvalidRange {
             field,
             min: self.min,

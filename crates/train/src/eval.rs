@@ -365,13 +365,10 @@ pub(crate) async fn choose_actions(
     Ok(read_batch(actions, Vec::new()).await?.0)
 }
 
-/// Aggregates per-episode outcomes into per-task numbers (`per_task` episodes each, tasks in
-/// order).
-pub(crate) fn summarise(
-    tasks: &[String],
-    outcomes: &[EpisodeOutcome],
-    per_task: usize,
-) -> EvalReport {
+/// Aggregates `eval`'s per-episode outcomes into per-task numbers (`eval.episodes` each,
+/// tasks in order).
+fn summarise(tasks: &[String], outcomes: &[EpisodeOutcome], eval: &EvalConfig) -> EvalReport {
+    let per_task = eval.episodes;
     let tasks: Vec<TaskEval> = tasks
         .iter()
         .enumerate()
@@ -395,8 +392,8 @@ pub(crate) fn summarise(
     EvalReport {
         tasks,
         mean_success,
-        region: EvalRegion::Training,
-        seeds: [0, 0],
+        region: eval.region,
+        seeds: [eval.seed, eval.spec_seed],
     }
 }
 
@@ -496,8 +493,5 @@ pub(crate) async fn run_eval(
         parallel: eval.parallel,
     };
     let outcomes = runner.run(config, actor, &jobs, settings, &mut rng).await?;
-    let mut report = summarise(tasks, &outcomes, eval.episodes);
-    report.region = eval.region;
-    report.seeds = [eval.seed, eval.spec_seed];
-    Ok(report)
+    Ok(summarise(tasks, &outcomes, eval))
 }
