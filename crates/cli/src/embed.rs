@@ -21,6 +21,7 @@ use siams_report::{Figure, Pca, PointColour, Scatter3, ScatterPoint, hue_brightn
 use siams_spec::SymbolSpec;
 use siams_train::{Agent, block_on};
 
+use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 
 /// XORed into the seed for the embedding rollouts' starts: never a training or test episode.
@@ -164,10 +165,7 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
         "explained_variance_ratio": pca.explained_variance_ratio(),
         "components": pca.components(),
     });
-    std::fs::write(
-        request.out.join("embed.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )?;
+    write_json_atomic(&request.out.join("embed.json"), &summary)?;
     let paths = |files: &[PathBuf; 2]| files.each_ref().map(|f| f.display().to_string());
     write_json_line(
         out,
@@ -207,5 +205,5 @@ fn write_csv(path: &Path, points: &[Point], xyz: &[[f32; 3]]) -> Result<()> {
             field(theta)
         );
     }
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+    write_atomic(path, text)
 }

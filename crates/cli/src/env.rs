@@ -9,6 +9,7 @@ use siams_env::view::{View, render_view};
 use siams_env::{Env, Obs, ObsMode, Scenario, TaskEnv};
 use siams_spec::Pose;
 
+use crate::files::write_atomic;
 use crate::output::{bad_input, write_json_line};
 use crate::specs::parse_specs;
 
@@ -53,8 +54,9 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
     }
     siams_env::Env::reset(&mut env, request.seed);
     let pixels = render_view(&env, request.view, width, height)?;
-    siams_render::write_png(request.out, width, height, &pixels)
+    let png = siams_render::encode_png(width, height, &pixels)
         .with_context(|| format!("writing {}", request.out.display()))?;
+    write_atomic(request.out, png)?;
     write_json_line(
         out,
         &json!({

@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+use serde_json::value::RawValue;
 use siams_ltl::automaton::{AutomatonError, AutomatonLimits, ProgressionAutomaton};
 use siams_ltl::parse::RESERVED_NAMES;
 use siams_ltl::sample::Sampler;
@@ -24,8 +25,9 @@ use crate::trace::parse_trace;
 pub struct ParseReport {
     /// The canonical formula in Spot syntax.
     pub formula: String,
-    /// The formula in LTL2Action's prefix form, as nested JSON arrays.
-    pub prefix: serde_json::Value,
+    /// The formula in LTL2Action's prefix form, as nested JSON arrays, embedded as printed:
+    /// a wide conjunction nests its binary `and`s deeper than a JSON reader's recursion limit.
+    pub prefix: Box<RawValue>,
     /// Whether the formula is syntactically co-safe (progression can reach `true`).
     pub co_safe: bool,
     /// Why it is not co-safe, or `null`.
@@ -115,7 +117,7 @@ fn sorted_names(store: &Store, props: &PropSet) -> Vec<String> {
 
 /// Describes one formula: canonical text, prefix form, co-safety, size, depth, propositions.
 pub fn describe(store: &mut Store, f: Formula) -> Result<ParseReport> {
-    let prefix = serde_json::from_str(&store.to_prefix(f))
+    let prefix = RawValue::from_string(store.to_prefix(f))
         .context("the prefix form printed by siams-ltl is not valid JSON")?;
     let co_safe_reason = store.is_co_safe(f).err().map(|why| why.explain(store));
     Ok(ParseReport {
@@ -218,11 +220,16 @@ pub fn dfa(text: &str, limits: &AutomatonLimits, dot: bool, out: &mut dyn Write)
     let mut store = Store::new();
     let f = parse_formula(&mut store, text)?;
     let automaton = ProgressionAutomaton::build(&mut store, f, limits).map_err(|e| {
-        let flag = match e {
-            AutomatonError::TooManyStates { .. } => "--max-states",
-            AutomatonError::TooManyPropositions { .. } => "--max-props",
-        };
-        bad_input(format!("{e}; raise the limit with {flag}"))
+        let raise = |flag: &str| bad_input(format!("{e}; raise the limit with {flag}"));
+        match e {
+            AutomatonError::TooManyStates { .. } => raise("--max-states"),
+            AutomatonError::TooManyPropositions { .. } => raise("--max-props"),
+            AutomatonError::TooManyTransitions { .. } => raise("--max-transitions"),
+            AutomatonError::LimitTooLarge { limit, value, max } => bad_input(format!(
+                "--{} is {value}; it may be at most {max}",
+                limit.replace('_', "-")
+            )),
+        }
     })?;
     if dot {
         out.write_all(automaton.to_dot(&store).as_bytes())?;
@@ -289,7 +296,7 @@ mod tests {
         assert!(!report.co_safe);
         assert!(report.co_safe_reason.unwrap().contains("`G`"));
         assert_eq!(report.propositions, ["a", "b", "c"]);
-        assert!(report.prefix.is_array());
+        assert!(report.prefix.get().starts_with("[\""));
         assert!(report.size > report.depth && report.depth >= 3);
     }
 

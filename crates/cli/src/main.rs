@@ -24,6 +24,7 @@
 mod bench;
 mod embed;
 mod env;
+mod files;
 mod ltl;
 mod output;
 mod plot;
@@ -341,6 +342,10 @@ enum LtlCommand {
         /// tries all 2^n assignments).
         #[arg(long, default_value_t = AutomatonLimits::default().max_props)]
         max_props: usize,
+        /// Give up (exit status 2) when building the automaton would try more (state,
+        /// assignment) pairs than this: the work, and the size of what is printed.
+        #[arg(long, default_value_t = AutomatonLimits::default().max_transitions)]
+        max_transitions: usize,
     },
     /// Draw formulas from one of LTL2Action's samplers, one per line.
     Sample(SampleArgs),
@@ -425,10 +430,12 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             dot,
             max_states,
             max_props,
+            max_transitions,
         }) => {
             let limits = AutomatonLimits {
                 max_states,
                 max_props,
+                max_transitions,
             };
             ltl::dfa(&formula, &limits, dot, out)
         }
@@ -546,6 +553,28 @@ fn print_measurements<M: serde::Serialize>(
 
 /// `siams train`: each flag given over the optional config file over the defaults.
 fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
+    if args.resume {
+        // Regression: these were silently ignored by --resume.
+        let ignored: Vec<&str> = [
+            ("--config", args.config.is_some()),
+            ("--scenario", args.scenario.is_some()),
+            ("--method", args.method.is_some()),
+            ("--curriculum", args.curriculum.is_some()),
+            ("--obs", args.obs.is_some()),
+            ("--seed", args.seed.is_some()),
+            ("--threads", args.threads.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(flag, given)| given.then_some(flag))
+        .collect();
+        if !ignored.is_empty() {
+            return Err(output::bad_input(format!(
+                "--resume continues the run as its checkpoint configured it, so {} would change \
+                 nothing: drop it, or start a new run in another --out",
+                ignored.join(", ")
+            )));
+        }
+    }
     let mut config: siams_train::TrainConfig = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -597,15 +626,16 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            let broken_pipe = err.chain().any(|e| {
-                e.downcast_ref::<io::Error>()
-                    .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
-            });
-            if broken_pipe {
+            if output::is_broken_pipe(&err) {
                 // The reader went away (`siams … | head`): not an error worth a message.
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err:#}");
+            // A closed stderr (`2>&1 | head`) is no reason to panic either.
+            let _ = writeln!(
+                io::stderr(),
+                "error: {}",
+                output::printable(&format!("{err:#}"))
+            );
             if err.chain().any(|e| e.is::<BadInput>()) {
                 ExitCode::from(EXIT_BAD_INPUT)
             } else {

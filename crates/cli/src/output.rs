@@ -2,7 +2,7 @@
 //! status 2, and a caret line under the offending part of what the user typed.
 
 use std::fmt;
-use std::io::Write;
+use std::io::{self, Write};
 use std::ops::Range;
 
 use serde::Serialize;
@@ -37,6 +37,36 @@ pub fn write_json_line(out: &mut dyn Write, value: &impl Serialize) -> anyhow::R
     serde_json::to_writer(&mut *out, value)?;
     out.write_all(b"\n")?;
     Ok(())
+}
+
+/// Whether `err` is a write to a reader that went away (`siams … | head`), directly or
+/// through the JSON writer, which keeps the I/O error inside its own.
+pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.downcast_ref::<io::Error>()
+            .is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
+            || e.downcast_ref::<serde_json::Error>()
+                .is_some_and(|e| e.io_error_kind() == Some(io::ErrorKind::BrokenPipe))
+    })
+}
+
+/// Names `message` on stderr (made [`printable`]), ignoring a stderr that is closed.
+pub fn warn(message: &str) {
+    let _ = writeln!(io::stderr(), "{}", printable(message));
+}
+
+/// `message` with every control character but the line break escaped (`\u{1b}`), so that
+/// what a user typed (a formula, a file name) cannot drive the terminal when it is echoed.
+pub fn printable(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    for c in message.chars() {
+        if c.is_control() && c != '\n' {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// A headline followed by the line of `text` that holds `span`, with carets under the span,
@@ -84,6 +114,14 @@ pub fn with_caret(headline: &str, text: &str, span: Range<usize>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn control_characters_are_escaped_and_line_breaks_kept() {
+        assert_eq!(
+            printable("bad `\u{1b}[31mred`\n\tnext"),
+            "bad `\\u{1b}[31mred`\n\\tnext"
+        );
+    }
 
     #[test]
     fn caret_at_the_end_of_the_input() {

@@ -27,10 +27,10 @@
 //! deterministic whatever runs beside them (burn's initialisation seed is process-global) and
 //! one failing run does not stop the others. A run with `eval.json` (and `eval-holdout.json`
 //! when due) is finished and skipped; one with a checkpoint resumes; one without starts afresh,
-//! after clearing what an earlier start left before its first checkpoint. A changed budget
-//! trains on (or stops) and evaluates again; any other change of a started run's config is
-//! refused. Each run is
-//! single-threaded unless the base config sets `threads`.
+//! after clearing what an earlier start left before its first checkpoint. A raised budget
+//! trains on and evaluates again (a budget below what a run has done fails that run: its
+//! checkpoint has trained longer); any other change of a started run's config is refused.
+//! Each run is single-threaded unless the base config sets `threads`.
 
 use std::fs;
 use std::io::{Read, Seek, SeekFrom, Write};
@@ -45,6 +45,7 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 use siams_train::TrainConfig;
 
+use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::train::{
     CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE, progress_bar,
@@ -252,15 +253,20 @@ fn eval_files(config: &TrainConfig) -> Vec<&'static str> {
 
 /// The status of the run in `folder`. A run started with another config than the grid's
 /// (its budget aside, which may change) is an error: its results would not be the grid's.
+/// A run evaluated at the grid's budget is finished even without its checkpoint, so a sweep
+/// goes on from a collected copy of its results (`docs/results/runs` keeps no checkpoints).
 pub fn status(folder: &Path, config: &TrainConfig) -> Result<RunStatus> {
-    if !folder.join(CHECKPOINT_FILE).exists() {
+    let has_checkpoint = folder.join(CHECKPOINT_FILE).exists();
+    let evaluated = eval_files(config).iter().all(|f| folder.join(f).exists());
+    if !has_checkpoint && !evaluated {
         return Ok(RunStatus::Fresh);
     }
     if let Ok(text) = fs::read_to_string(folder.join(SWEEP_CONFIG_FILE)) {
         let mut started: TrainConfig = serde_json::from_str(&text)
             .with_context(|| format!("{}", folder.join(SWEEP_CONFIG_FILE).display()))?;
+        // The same experiment, whether a default was written out or left to the scenario.
         started.total_steps = config.total_steps;
-        if &started != config {
+        if started.resolved() != config.clone().resolved() {
             return Err(bad_input(format!(
                 "{} was started with another config than the grid gives it now: restore the \
                  grid, or remove the folder to start the run again",
@@ -273,11 +279,12 @@ pub fn status(folder: &Path, config: &TrainConfig) -> Result<RunStatus> {
         .ok()
         .and_then(|text| serde_json::from_str::<TrainConfig>(&text).ok())
         .and_then(|c| c.total_steps);
-    let evaluated = eval_files(config).iter().all(|f| folder.join(f).exists());
     Ok(if evaluated && budget == Some(config.step_budget()) {
         RunStatus::Finished
-    } else {
+    } else if has_checkpoint {
         RunStatus::Started
+    } else {
+        RunStatus::Fresh
     })
 }
 
@@ -322,7 +329,7 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     }
     fs::create_dir_all(&request.out)
         .with_context(|| format!("creating {}", request.out.display()))?;
-    fs::write(request.out.join("grid.toml"), &text).context("copying the grid")?;
+    write_atomic(&request.out.join("grid.toml"), &text).context("copying the grid")?;
     let todo: Vec<usize> = (0..runs.len())
         .filter(|&i| statuses[i] != RunStatus::Finished)
         .collect();
@@ -415,8 +422,7 @@ fn run_one(
         for stale in [METRICS_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE] {
             let _ = fs::remove_file(folder.join(stale));
         }
-        fs::write(&config_path, serde_json::to_string_pretty(&run.config)?)
-            .with_context(|| format!("writing {}", config_path.display()))?;
+        write_json_atomic(&config_path, &run.config)?;
         train.extend(["--config".into(), config_path.display().to_string()]);
     } else {
         // To the grid's budget, which may have changed since the run started.

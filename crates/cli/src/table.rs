@@ -24,8 +24,8 @@ use siams_policy::FilmLayers;
 use siams_report::{Summary, stars, welch_t_test};
 use siams_train::{EvalReport, TrainConfig};
 
-use crate::output::bad_input;
-use crate::train::{CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
+use crate::output::{bad_input, warn};
+use crate::train::{CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
 
 /// Config fields that never make a row: the seed (cells are over seeds), the scenario (the
 /// columns) and how many threads stepped the environments (results do not depend on it).
@@ -80,8 +80,15 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunFolder>> {
     for folder in folders {
         match read_run(&folder) {
             Ok(run) => runs.push(run),
-            Err(e) => eprintln!("skipping {}: {e:#}", folder.display()),
+            Err(e) => warn(&format!("skipping {}: {e:#}", folder.display())),
         }
+    }
+    if runs.is_empty() {
+        return Err(bad_input(format!(
+            "{} holds no run that reads (a run folder has {CONFIG_FILE}, at most 4 folders \
+             down)",
+            dir.display()
+        )));
     }
     Ok(runs)
 }
@@ -90,6 +97,18 @@ fn find_run_folders(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
     if dir.join(CONFIG_FILE).exists() {
         out.push(dir.to_path_buf());
         return;
+    }
+    // Regression: a run's files without its config were skipped without a word.
+    let orphans: Vec<&str> = [EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE, CHECKPOINT_FILE]
+        .into_iter()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !orphans.is_empty() {
+        warn(&format!(
+            "skipping {}: it holds {} but no {CONFIG_FILE}",
+            dir.display(),
+            orphans.join(", ")
+        ));
     }
     if depth >= 4 {
         return;
@@ -109,9 +128,12 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
         .context("config.json is not a training config")?;
     let read_eval = |file: &str| -> Result<Option<EvalReport>> {
         match fs::read_to_string(folder.join(file)) {
-            Ok(text) => Ok(Some(
-                serde_json::from_str(&text).with_context(|| file.to_owned())?,
-            )),
+            Ok(text) => {
+                let report: EvalReport =
+                    serde_json::from_str(&text).with_context(|| file.to_owned())?;
+                check_rates(&report).with_context(|| file.to_owned())?;
+                Ok(Some(report))
+            }
             Err(_) => Ok(None),
         }
     };
@@ -131,6 +153,42 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
         fields,
         config,
     })
+}
+
+/// An evaluation's success rates are rates (in [0, 1]), and its mean is their mean.
+/// Regression: a `mean_success` of 5.0 made a table.
+fn check_rates(report: &EvalReport) -> Result<()> {
+    let rate = |what: &str, value: f32| {
+        if (0.0..=1.0).contains(&value) {
+            Ok(())
+        } else {
+            Err(anyhow::anyhow!(
+                "{what} {value} is not a success rate in [0, 1]"
+            ))
+        }
+    };
+    rate("mean_success", report.mean_success)?;
+    for task in &report.tasks {
+        rate(
+            &format!("the success_rate of `{}`", task.task),
+            task.success_rate,
+        )?;
+    }
+    if !report.tasks.is_empty() {
+        let mean = report
+            .tasks
+            .iter()
+            .map(|t| f64::from(t.success_rate))
+            .sum::<f64>()
+            / report.tasks.len() as f64;
+        if (mean - f64::from(report.mean_success)).abs() > 1e-3 {
+            return Err(anyhow::anyhow!(
+                "mean_success {} is not the mean of its tasks' success rates ({mean:.6})",
+                report.mean_success
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `value` as `a.b.c → leaf` entries.

@@ -13,8 +13,9 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::Value;
 use siams_env::{ObsMode, TaskEnv};
-use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, Trainer};
+use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, TrainError, Trainer};
 
+use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::specs::parse_specs;
 
@@ -63,12 +64,15 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         let mut trainer =
             Trainer::load(&checkpoint).map_err(|e| bad_input(format!("--resume: {e}")))?;
         if let Some(steps) = request.resume_steps {
+            if steps < trainer.env_steps() {
+                return Err(bad_input(format!(
+                    "--steps {steps} is below the {} steps this run has done",
+                    trainer.env_steps()
+                )));
+            }
             trainer.set_total_steps(steps);
             // The folder's config says what the run trains to.
-            fs::write(
-                request.out.join(CONFIG_FILE),
-                serde_json::to_string_pretty(trainer.config())?,
-            )?;
+            write_json_atomic(&request.out.join(CONFIG_FILE), trainer.config())?;
         }
         drop_metrics_after(&request.out.join(METRICS_FILE), trainer.updates())?;
         trainer
@@ -100,10 +104,7 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         let trainer = Trainer::new(request.config.clone()).map_err(|e| bad_input(e.to_string()))?;
         fs::create_dir_all(&request.out)
             .with_context(|| format!("creating {}", request.out.display()))?;
-        fs::write(
-            request.out.join(CONFIG_FILE),
-            serde_json::to_string_pretty(trainer.config())?,
-        )?;
+        write_json_atomic(&request.out.join(CONFIG_FILE), trainer.config())?;
         trainer
     };
     let mut metrics = fs::OpenOptions::new()
@@ -189,20 +190,18 @@ fn drop_metrics_after(path: &Path, updates: u64) -> Result<()> {
         .flat_map(|line| [line, "\n"])
         .collect();
     if kept.len() != text.len() {
-        fs::write(path, kept).with_context(|| format!("rewriting {}", path.display()))?;
+        write_atomic(path, kept)?;
     }
     Ok(())
 }
 
-/// Writes the checkpoint next to its final name first, so an interrupted write never leaves a
-/// broken checkpoint behind.
+/// Writes the checkpoint atomically: an interrupted or failed write never leaves a broken
+/// checkpoint (nor a partial one) behind.
 fn save(trainer: &Trainer, path: &Path) -> Result<()> {
-    let partial = path.with_extension("bin.partial");
-    trainer
-        .save(&partial)
-        .with_context(|| format!("writing {}", partial.display()))?;
-    fs::rename(&partial, path).with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    let bytes = trainer
+        .checkpoint_blocking()
+        .with_context(|| format!("writing {}", path.display()))?;
+    write_atomic(path, bytes)
 }
 
 /// A bar on stderr counting `what` up to `total` from `position` (hidden unless `show`).
@@ -241,6 +240,16 @@ pub struct EvalRequest {
     pub greedy: bool,
 }
 
+/// The `siams eval` flag that sets an [`EvalConfig`] field, for the field's errors.
+fn eval_flag(field: &str) -> String {
+    match field {
+        "eval.episodes" => "--episodes".into(),
+        "eval.fixed_specs" => "--spec".into(),
+        "eval.region" => "--holdout:".into(),
+        other => format!("`{other}`"),
+    }
+}
+
 /// Evaluates a checkpoint: prints the [`EvalReport`] as JSON and, with `save_to`, writes it to
 /// that file too.
 pub fn eval(
@@ -249,9 +258,6 @@ pub fn eval(
     save_to: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<()> {
-    if request.episodes == 0 {
-        return Err(bad_input("--episodes must be at least 1"));
-    }
     let mut trainer = Trainer::load(checkpoint)
         .map_err(|e| bad_input(format!("{}: {e}", checkpoint.display())))?;
     let probe = TaskEnv::new(trainer.config().scenario, ObsMode::State)
@@ -270,12 +276,15 @@ pub fn eval(
         greedy: request.greedy,
         ..EvalConfig::default()
     };
-    let report: EvalReport = trainer
-        .evaluate_blocking(&config)
-        .map_err(|e| bad_input(e.to_string()))?;
+    let report: EvalReport = trainer.evaluate_blocking(&config).map_err(|e| match e {
+        // Regression: `--episodes 0` was reported as `eval.episodes`.
+        TrainError::Config { field, problem } => {
+            bad_input(format!("{} {problem}", eval_flag(field)))
+        }
+        e => bad_input(e.to_string()),
+    })?;
     if let Some(path) = save_to {
-        fs::write(path, serde_json::to_string_pretty(&report)?)
-            .with_context(|| format!("writing {}", path.display()))?;
+        write_json_atomic(path, &report)?;
     }
     write_json_line(out, &report)
 }

@@ -197,6 +197,109 @@ fn dfa_over_the_limit_is_exit_status_2_naming_it() {
 }
 
 #[test]
+fn dfa_of_32_propositions_is_refused_not_printed_as_a_true_loop() {
+    let conj: Vec<String> = (0..32).map(|i| format!("p{i}")).collect();
+    let formula = format!("F({})", conj.join(" & "));
+    let output = bad_input(&["ltl", "dfa", &formula, "--max-props", "32"]);
+    assert!(
+        stderr(&output).contains("--max-props is 32; it may be at most 20"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn dfa_of_twenty_eventualities_is_refused_at_once() {
+    let each: Vec<String> = (0..20).map(|i| format!("F p{i}")).collect();
+    let output = bad_input(&["ltl", "dfa", &each.join(" & "), "--max-props", "20"]);
+    assert!(
+        stderr(&output).contains("--max-transitions"),
+        "{}",
+        stderr(&output)
+    );
+    let each: Vec<String> = (0..12).map(|i| format!("F p{i}")).collect();
+    let output = bad_input(&["ltl", "dfa", &each.join(" & "), "--max-states", "100000"]);
+    assert!(stderr(&output).contains("--max-transitions"));
+}
+
+/// Parses `siams ltl parse` output without a recursion limit on the (deep) prefix form.
+#[derive(serde::Deserialize)]
+struct ParsedFormula {
+    formula: String,
+    prefix: Box<serde_json::value::RawValue>,
+}
+
+#[test]
+fn parse_prints_the_prefix_form_of_wide_and_deep_formulas() {
+    // Once an internal error: the prefix form nests deeper than a JSON reader's default limit.
+    let wide: Vec<String> = (0..129).map(|i| format!("p{i}")).collect();
+    let deep = format!("{}a", "X ".repeat(128));
+    for formula in [wide.join(" & "), deep] {
+        let output = siams(&["ltl", "parse", &formula]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let parsed: ParsedFormula = serde_json::from_str(stdout(&output)).unwrap();
+        // The prefix form reads back to the same formula.
+        let again = siams(&["ltl", "parse", parsed.prefix.get()]);
+        assert!(again.status.success(), "{}", stderr(&again));
+        let again: ParsedFormula = serde_json::from_str(stdout(&again)).unwrap();
+        assert_eq!(again.formula, parsed.formula);
+    }
+}
+
+#[test]
+fn a_reader_that_goes_away_ends_the_command_quietly() {
+    // `siams … | head -c1` once said "error: Broken pipe" (exit 1), and panicked (101) with
+    // `2>&1`: stdout and stderr both closed.
+    for both in [false, true] {
+        let (mut reader, writer) = std::io::pipe().unwrap();
+        let mut command = Command::new(env!("CARGO_BIN_EXE_siams"));
+        command.args([
+            "ltl",
+            "sample",
+            "--sampler",
+            "Eventually_1_5_1_4",
+            "--props",
+            "a,b,c,d",
+            "--n",
+            "200000",
+        ]);
+        command.stdin(std::process::Stdio::null());
+        command.stdout(writer.try_clone().unwrap());
+        if both {
+            command.stderr(writer);
+        } else {
+            drop(writer);
+            command.stderr(std::process::Stdio::piped());
+        }
+        let child = command.spawn().unwrap();
+        // Only the child holds the pipe's writing end now.
+        drop(command);
+        let mut first = [0u8; 1];
+        std::io::Read::read_exact(&mut reader, &mut first).unwrap();
+        drop(reader);
+        let output = child.wait_with_output().unwrap();
+        assert_eq!(output.status.code(), Some(0), "both={both}: {output:?}");
+        assert!(output.stderr.is_empty(), "both={both}: {output:?}");
+    }
+}
+
+/// Regression: control characters in a formula reached the terminal raw.
+#[test]
+fn errors_escape_the_control_characters_a_user_typed() {
+    let output = bad_input(&["ltl", "parse", "F \u{1b}[31mred"]);
+    let err = stderr(&output);
+    assert!(!err.contains('\u{1b}'), "{err:?}");
+    assert!(err.contains("\\u{1b}"), "{err}");
+}
+
+#[test]
+fn an_unknown_scenario_is_named_with_the_known_ones() {
+    let output = bad_input(&["env", "obs", "--scenario", "moon"]);
+    let err = stderr(&output);
+    assert!(err.contains("moon") && err.contains("nav1"), "{err}");
+}
+
+#[test]
 fn sample_is_deterministic() {
     let run = |seed: &str, prefix: bool| {
         let mut args = vec![
@@ -506,20 +609,37 @@ fn train_eval_and_table_run_end_to_end() {
     // The folder holds a run: a second start is refused, --resume continues it.
     let output = bad_input(&first);
     assert!(stderr(&output).contains("--resume"), "{}", stderr(&output));
-    let mut resume = first.clone();
-    resume.push("--resume");
-    let v = json(&resume);
+    // Regression: --resume ignored the config flags without a word.
+    let mut conflicting = first.clone();
+    conflicting.push("--resume");
+    let output = bad_input(&conflicting);
+    assert!(
+        stderr(&output).contains("--config, --obs, --seed would change nothing"),
+        "{}",
+        stderr(&output)
+    );
+    let out = run.display().to_string();
+    let resume = |steps: &str| {
+        json(&[
+            "train", "--resume", "--steps", steps, "--quiet", "--out", &out,
+        ])
+    };
+    let v = resume("128");
     assert_eq!(v["updates"], 2, "the budget was reached already");
-    let more = args("192");
-    let mut more: Vec<&str> = more.iter().map(String::as_str).collect();
-    more.push("--resume");
-    let v = json(&more);
+    let v = resume("192");
     assert_eq!(
         (v["updates"].as_u64(), v["env_steps"].as_u64()),
         (Some(3), Some(192))
     );
     let metrics = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
     assert_eq!(metrics.lines().count(), 3, "resumed runs append");
+    // Regression: a budget below the steps done was taken without a word.
+    let output = bad_input(&["train", "--resume", "--steps", "64", "--out", &out]);
+    assert!(
+        stderr(&output).contains("below the 192 steps"),
+        "{}",
+        stderr(&output)
+    );
 
     let checkpoint = run.join("checkpoint.bin");
     let eval_out = run.join("eval.json");
@@ -568,6 +688,47 @@ fn train_eval_and_table_run_end_to_end() {
         stderr(&output)
     );
 
+    // Regression: a huge --episodes panicked ("capacity overflow"); 0 was named `eval.episodes`.
+    let path = checkpoint.to_str().unwrap();
+    for (episodes, says) in [
+        ("18446744073709551615", "--episodes must be at most 10000"),
+        ("0", "--episodes must be at least 1"),
+    ] {
+        let output = bad_input(&["eval", "--checkpoint", path, "--episodes", episodes]);
+        assert!(stderr(&output).contains(says), "{}", stderr(&output));
+    }
+
+    // A folder with a run's files but no config is named, not silently skipped.
+    let orphan = dir.join("runs").join("orphan");
+    std::fs::create_dir_all(&orphan).unwrap();
+    std::fs::copy(&eval_out, orphan.join("eval.json")).unwrap();
+    let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("orphan: it holds eval.json but no config.json"),
+        "{}",
+        stderr(&output)
+    );
+    std::fs::remove_dir_all(&orphan).unwrap();
+    // One run's own folder is a table of that run.
+    let one = json(&["table", "--runs", &out, "--json"]);
+    assert_eq!(one["rows"][0]["cells"]["nav1"]["training"]["n"], 1);
+    // Regression: an evaluation claiming a success of 5.0 made a table.
+    let lying = dir.join("lying");
+    std::fs::create_dir_all(&lying).unwrap();
+    std::fs::copy(run.join("config.json"), lying.join("config.json")).unwrap();
+    let mut claim: Value =
+        serde_json::from_str(&std::fs::read_to_string(&eval_out).unwrap()).unwrap();
+    claim["mean_success"] = json!(5.0);
+    std::fs::write(lying.join("eval.json"), claim.to_string()).unwrap();
+    let output = siams(&["table", "--runs", lying.to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("mean_success 5 is not a success rate in [0, 1]"),
+        "{}",
+        stderr(&output)
+    );
+
     let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
     assert!(output.status.success(), "{}", stderr(&output));
     // One run: one row; its evaluation is the nav1 cell (no held-out evaluation yet).
@@ -608,6 +769,38 @@ fn train_eval_and_table_run_end_to_end() {
         "{}",
         stderr(&output)
     );
+
+    // Regression: a learning rate of 1e6 turned every loss NaN and the run exited 0.
+    let wild = dir.join("wild.json");
+    std::fs::write(
+        &wild,
+        TINY_CONFIG.replace("\"epochs\": 1", "\"epochs\": 1, \"lr\": 1e6"),
+    )
+    .unwrap();
+    let diverged = dir.join("diverged");
+    let output = siams(&[
+        "train",
+        "--obs",
+        "state",
+        "--steps",
+        "6400",
+        "--quiet",
+        "--config",
+        wild.to_str().unwrap(),
+        "--out",
+        diverged.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(1), "{output:?}");
+    assert!(
+        stderr(&output).contains("training diverged at update"),
+        "{}",
+        stderr(&output)
+    );
+    let metrics = std::fs::read_to_string(diverged.join("metrics.jsonl")).unwrap_or_default();
+    for line in metrics.lines() {
+        let line: Value = serde_json::from_str(line).unwrap();
+        assert!(line["policy_loss"].is_number(), "a NaN was logged: {line}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -108,11 +108,20 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     assert_eq!(again.last().unwrap()["skipped"], 4);
     assert_eq!(again.len(), 1, "no run line: {again:?}");
 
+    // A collected copy of a run's results (no checkpoint) is finished too.
+    let kept = out.join(names[3]).join("checkpoint.bin");
+    let aside = dir.0.join("checkpoint-aside.bin");
+    std::fs::rename(&kept, &aside).unwrap();
+    assert_eq!(sweep().last().unwrap()["skipped"], 4);
+    std::fs::rename(&aside, &kept).unwrap();
+
     // A run interrupted before its evaluation resumes (training is done) and is evaluated; a
     // start killed before its first checkpoint starts afresh, without its stale metrics.
     std::fs::remove_file(out.join(names[1]).join("eval-holdout.json")).unwrap();
     let fresh = out.join(names[2]);
-    std::fs::remove_file(fresh.join("checkpoint.bin")).unwrap();
+    for file in ["checkpoint.bin", "eval.json", "eval-holdout.json"] {
+        std::fs::remove_file(fresh.join(file)).unwrap();
+    }
     std::fs::write(fresh.join("metrics.jsonl"), "{\"update\": 99}\n").unwrap();
     let resumed = sweep();
     assert_eq!(resumed.last().unwrap()["finished"], 2, "{resumed:?}");

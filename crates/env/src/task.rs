@@ -239,12 +239,13 @@ impl TaskEnv {
         Ok(env)
     }
 
-    /// Sets the task of the following episodes to `text` (Spot syntax). A formula that does not
-    /// parse or names a proposition the scenario lacks is an error and changes nothing.
+    /// Sets the task of the following episodes to `text` (Spot syntax or LTL2Action's prefix
+    /// form, as [`Store::parse_any`] reads them). A formula that does not parse or names a
+    /// proposition the scenario lacks is an error and changes nothing.
     pub fn set_formula(&mut self, text: &str) -> Result<Formula, EnvError> {
         // Parse into a scratch store first, so bad names never reach the real one.
         let mut scratch = Store::new();
-        let parsed = scratch.parse(text)?;
+        let parsed = scratch.parse_any(text)?;
         for prop in scratch.props_of(parsed).iter() {
             let name = scratch.prop_name(prop);
             if self
@@ -255,7 +256,7 @@ impl TaskEnv {
                 return Err(self.unknown_proposition(name));
             }
         }
-        let formula = self.store.parse(text)?;
+        let formula = self.store.parse_any(text)?;
         self.source = TaskSource::Fixed(formula);
         Ok(formula)
     }

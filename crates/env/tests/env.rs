@@ -124,6 +124,22 @@ fn a_chain_moves_its_next_symbol_along_and_pays_once() {
     assert!((env.episode_return() - rewards.iter().sum::<f32>()).abs() < 1e-5);
 }
 
+/// Regression: `env render --formula` refused the prefix form the `ltl` commands accept.
+#[test]
+fn a_task_may_be_given_in_the_prefix_form() {
+    let mut env = nav(ObsMode::State);
+    let infix = env
+        .set_formula("F(reach_redbox & F check_letter_left)")
+        .unwrap();
+    let prefix = env
+        .set_formula(
+            r#"["eventually", ["and", "reach_redbox", ["eventually", "check_letter_left"]]]"#,
+        )
+        .unwrap();
+    assert_eq!(prefix, infix);
+    assert!(env.set_formula(r#"["eventually", "moon"]"#).is_err());
+}
+
 #[test]
 fn a_violated_task_ends_with_minus_one() {
     let mut env = nav(ObsMode::State);

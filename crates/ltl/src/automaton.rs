@@ -16,13 +16,23 @@ use crate::formula::{Formula, Prop, PropSet, Store};
 use crate::print::is_plain_identifier;
 use crate::progress::{ProgressionCache, Status};
 
-/// Size limits for [`ProgressionAutomaton::build`].
+/// The most propositions an automaton is built for, whatever the limits say: assignments are
+/// enumerated as bit masks, and one state alone tries `2^n` of them.
+pub const MAX_PROPS: usize = 20;
+
+/// The most (state, assignment) pairs any limit may allow.
+pub const MAX_TRANSITIONS: usize = 1 << 24;
+
+/// Size limits for [`ProgressionAutomaton::build`], all checked before the work they bound.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AutomatonLimits {
     /// The most states to build before giving up.
     pub max_states: usize,
-    /// The most propositions (each state has 2^n assignments to try).
+    /// The most propositions (each state has 2^n assignments to try), at most [`MAX_PROPS`].
     pub max_props: usize,
+    /// The most (state, assignment) pairs to try, at most [`MAX_TRANSITIONS`]: the work, and
+    /// the size of the edges' assignment lists.
+    pub max_transitions: usize,
 }
 
 impl Default for AutomatonLimits {
@@ -30,7 +40,29 @@ impl Default for AutomatonLimits {
         AutomatonLimits {
             max_states: 1000,
             max_props: 12,
+            max_transitions: 1 << 18,
         }
+    }
+}
+
+impl AutomatonLimits {
+    /// Checks that the limits themselves are within the hard caps.
+    pub fn validate(&self) -> Result<(), AutomatonError> {
+        if self.max_props > MAX_PROPS {
+            return Err(AutomatonError::LimitTooLarge {
+                limit: "max_props",
+                value: self.max_props,
+                max: MAX_PROPS,
+            });
+        }
+        if self.max_transitions > MAX_TRANSITIONS {
+            return Err(AutomatonError::LimitTooLarge {
+                limit: "max_transitions",
+                value: self.max_transitions,
+                max: MAX_TRANSITIONS,
+            });
+        }
+        Ok(())
     }
 }
 
@@ -50,6 +82,27 @@ pub enum AutomatonError {
         count: usize,
         /// The limit.
         limit: usize,
+    },
+    /// Building the automaton would try more (state, assignment) pairs than the limit.
+    #[error(
+        "the progression automaton needs more than {limit} (state, assignment) pairs \
+         ({per_state} assignments a state)"
+    )]
+    TooManyTransitions {
+        /// The limit.
+        limit: usize,
+        /// Assignments tried from each state: `2^n`.
+        per_state: usize,
+    },
+    /// A limit is above its hard cap.
+    #[error("{limit} is {value}; it may be at most {max}")]
+    LimitTooLarge {
+        /// The limit's name.
+        limit: &'static str,
+        /// The value asked for.
+        value: usize,
+        /// The hard cap.
+        max: usize,
     },
 }
 
@@ -119,13 +172,22 @@ impl ProgressionAutomaton {
     ) -> Result<Self, AutomatonError> {
         let mut props: Vec<Prop> = store.props_of(f).iter().collect();
         props.sort_by(|&a, &b| store.prop_name(a).cmp(store.prop_name(b)));
+        limits.validate()?;
         if props.len() > limits.max_props {
             return Err(AutomatonError::TooManyPropositions {
                 count: props.len(),
                 limit: limits.max_props,
             });
         }
-        let assignments: Vec<PropSet> = (0..1u32 << props.len())
+        let per_state = 1usize << props.len();
+        let too_many_transitions = AutomatonError::TooManyTransitions {
+            limit: limits.max_transitions,
+            per_state,
+        };
+        if per_state > limits.max_transitions {
+            return Err(too_many_transitions);
+        }
+        let assignments: Vec<PropSet> = (0..per_state as u32)
             .map(|mask| assignment(&props, mask))
             .collect();
         let mut graph = DiGraph::new();
@@ -135,19 +197,29 @@ impl ProgressionAutomaton {
         let mut cache = ProgressionCache::new();
         let mut frontier = vec![initial];
         let mut next_frontier = Vec::new();
+        let mut tried = 0usize;
+        // One state's targets in order of first appearance, each with its assignments, and
+        // where each target is in that list.
+        let mut targets: Vec<(Formula, Vec<PropSet>)> = Vec::new();
+        let mut target_slot: HashMap<Formula, usize> = HashMap::new();
         while !frontier.is_empty() {
             for &state in &frontier {
+                tried += per_state;
+                if tried > limits.max_transitions {
+                    return Err(too_many_transitions);
+                }
                 let formula = graph[state];
-                // Targets in order of first appearance, each with its assignments.
-                let mut targets: Vec<(Formula, Vec<PropSet>)> = Vec::new();
+                targets.clear();
+                target_slot.clear();
                 for sigma in &assignments {
                     let target = cache.progress(store, formula, sigma);
-                    match targets.iter_mut().find(|(t, _)| *t == target) {
-                        Some((_, list)) => list.push(*sigma),
-                        None => targets.push((target, vec![*sigma])),
-                    }
+                    let slot = *target_slot.entry(target).or_insert_with(|| {
+                        targets.push((target, Vec::new()));
+                        targets.len() - 1
+                    });
+                    targets[slot].1.push(*sigma);
                 }
-                for (target, list) in targets {
+                for (target, list) in targets.drain(..) {
                     let node = match index.get(&target) {
                         Some(&n) => n,
                         None => {
@@ -413,7 +485,7 @@ mod tests {
         let f = s.parse("F(a & F(b & F(c & F d)))").unwrap();
         let small = AutomatonLimits {
             max_states: 3,
-            max_props: 12,
+            ..AutomatonLimits::default()
         };
         assert_eq!(
             ProgressionAutomaton::build(&mut s, f, &small).unwrap_err(),
@@ -422,10 +494,104 @@ mod tests {
         let few = AutomatonLimits {
             max_states: 100,
             max_props: 2,
+            ..AutomatonLimits::default()
         };
         assert!(matches!(
             ProgressionAutomaton::build(&mut s, f, &few),
             Err(AutomatonError::TooManyPropositions { count: 4, limit: 2 })
         ));
+    }
+
+    fn eventually_each(n: usize) -> String {
+        (0..n)
+            .map(|i| format!("F p{i}"))
+            .collect::<Vec<_>>()
+            .join(" & ")
+    }
+
+    #[test]
+    fn thirty_two_propositions_are_refused_not_wrapped_into_a_true_loop() {
+        // `1u32 << 32` once wrapped to one assignment: a one-state automaton, a `true` loop.
+        let mut s = Store::new();
+        let conj = (0..32)
+            .map(|i| format!("p{i}"))
+            .collect::<Vec<_>>()
+            .join(" & ");
+        let f = s.parse(&format!("F({conj})")).unwrap();
+        for max_props in [31, 32, 64] {
+            let limits = AutomatonLimits {
+                max_props,
+                ..AutomatonLimits::default()
+            };
+            assert_eq!(
+                ProgressionAutomaton::build(&mut s, f, &limits).unwrap_err(),
+                AutomatonError::LimitTooLarge {
+                    limit: "max_props",
+                    value: max_props,
+                    max: MAX_PROPS
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn twenty_eventualities_are_refused_before_the_work_not_after_a_minute() {
+        let mut s = Store::new();
+        let f = s.parse(&eventually_each(20)).unwrap();
+        let limits = AutomatonLimits {
+            max_props: 20,
+            ..AutomatonLimits::default()
+        };
+        assert_eq!(
+            ProgressionAutomaton::build(&mut s, f, &limits).unwrap_err(),
+            AutomatonError::TooManyTransitions {
+                limit: 1 << 18,
+                per_state: 1 << 20
+            }
+        );
+    }
+
+    #[test]
+    fn twelve_eventualities_with_a_huge_state_limit_stop_at_the_transition_limit() {
+        // 4,096 states of 4,096 assignments each once took 8.6 GB and printed 1.75 GB.
+        let mut s = Store::new();
+        let f = s.parse(&eventually_each(12)).unwrap();
+        let limits = AutomatonLimits {
+            max_states: 100_000,
+            ..AutomatonLimits::default()
+        };
+        assert!(matches!(
+            ProgressionAutomaton::build(&mut s, f, &limits),
+            Err(AutomatonError::TooManyTransitions { .. })
+        ));
+        let above_cap = AutomatonLimits {
+            max_transitions: MAX_TRANSITIONS + 1,
+            ..limits
+        };
+        assert!(matches!(
+            ProgressionAutomaton::build(&mut s, f, &above_cap),
+            Err(AutomatonError::LimitTooLarge {
+                limit: "max_transitions",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn the_transition_limit_allows_exactly_what_it_says() {
+        // F a & F b: 4 states ({a,b} pending, F a, F b, true) of 4 assignments each.
+        let mut s = Store::new();
+        let f = s.parse(&eventually_each(2)).unwrap();
+        let exact = AutomatonLimits {
+            max_transitions: 16,
+            ..AutomatonLimits::default()
+        };
+        let a = ProgressionAutomaton::build(&mut s, f, &exact).unwrap();
+        assert_eq!(a.graph.node_count(), 4);
+        let short = AutomatonLimits {
+            max_transitions: 15,
+            ..exact
+        };
+        assert!(ProgressionAutomaton::build(&mut s, f, &short).is_err());
     }
 }

@@ -96,6 +96,9 @@ pub enum ParseErrorKind {
     InvalidUtf8,
     /// Operators nest deeper than [`MAX_NESTING`].
     TooDeep,
+    /// Parentheses and operands nest deeper in the text than the parser follows (twice
+    /// [`MAX_NESTING`]), whatever the formula's own depth.
+    TextTooDeep,
     /// More distinct propositions than a store can hold.
     TooManyPropositions,
     /// A malformed prefix-form (JSON) formula; the message says how.
@@ -136,6 +139,11 @@ impl fmt::Display for ParseErrorKind {
             ParseErrorKind::TooDeep => write!(
                 f,
                 "operators nest more than {MAX_NESTING} levels deep; split the formula up"
+            ),
+            ParseErrorKind::TextTooDeep => write!(
+                f,
+                "parentheses and operands nest more than {MAX_SYNTAX_NESTING} levels deep in \
+                 the text; remove redundant parentheses or split the formula up"
             ),
             ParseErrorKind::TooManyPropositions => write!(
                 f,
@@ -426,7 +434,7 @@ impl<'s, 't> Parser<'s, 't> {
     fn enter(&mut self, span: &Range<usize>) -> Result<(), ParseError> {
         self.depth += 1;
         if self.depth > MAX_SYNTAX_NESTING {
-            return Err(ParseError::new(span.clone(), ParseErrorKind::TooDeep));
+            return Err(ParseError::new(span.clone(), ParseErrorKind::TextTooDeep));
         }
         Ok(())
     }
@@ -923,19 +931,30 @@ mod tests {
 
     #[test]
     fn deep_nesting_is_an_error_not_a_crash() {
+        // Regression: brackets too deep were reported as operators, with the operators' limit.
         let deep = format!("{}a{}", "(".repeat(10_000), ")".repeat(10_000));
-        assert_eq!(err(&deep).kind, ParseErrorKind::TooDeep);
+        assert_eq!(err(&deep).kind, ParseErrorKind::TextTooDeep);
+        let message = ParseErrorKind::TextTooDeep.to_string();
+        assert!(
+            message.contains("parentheses") && message.contains("256"),
+            "{message}"
+        );
+        let just_too_deep = format!("{}a", "X ".repeat(MAX_NESTING + 1));
+        assert_eq!(err(&just_too_deep).kind, ParseErrorKind::TooDeep);
         let ok = format!("{}a{}", "(".repeat(250), ")".repeat(250));
         parse(&ok);
+        let too_deep = |kind: ParseErrorKind| {
+            matches!(kind, ParseErrorKind::TooDeep | ParseErrorKind::TextTooDeep)
+        };
         let nexts = format!("{}a", "X ".repeat(10_000));
-        assert_eq!(err(&nexts).kind, ParseErrorKind::TooDeep);
+        assert!(too_deep(err(&nexts).kind));
         let untils = vec!["a"; 5000].join(" U ");
-        assert_eq!(err(&untils).kind, ParseErrorKind::TooDeep);
+        assert!(too_deep(err(&untils).kind));
         let xors = (0..5000)
             .map(|i| format!("p{}", i % 200))
             .collect::<Vec<_>>()
             .join(" xor ");
-        assert_eq!(err(&xors).kind, ParseErrorKind::TooDeep);
+        assert!(too_deep(err(&xors).kind));
     }
 
     #[test]

@@ -4,7 +4,9 @@
 
 use proptest::prelude::*;
 use siams_ltl::semantics::{Verdict, lasso_holds, prefix_verdict};
-use siams_ltl::{BinaryOp, Formula, NaryOp, ProgressionCache, PropSet, Store, UnaryOp, View};
+use siams_ltl::{
+    BinaryOp, Formula, MAX_NESTING, NaryOp, ProgressionCache, PropSet, Store, UnaryOp, View,
+};
 
 const PROPS: [&str; 3] = ["a", "b", "c"];
 
@@ -205,5 +207,54 @@ proptest! {
             memo = cache.progress(&mut store, memo, s);
             prop_assert_eq!(direct, memo);
         }
+    }
+}
+
+proptest! {
+    // Each case is a formula of up to ~38,000 nodes: a few dozen cover the shapes.
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// At the limits: a spine of operators as deep as the parser allows, with wide
+    /// conjunctions and disjunctions over up to 256 propositions along it, prints and
+    /// re-parses to the same id in both syntaxes.
+    #[test]
+    fn printing_round_trips_at_the_depth_and_width_limits(
+        spine in prop::collection::vec((0u8..12, 2usize..300, 0usize..256), 100..=MAX_NESTING)
+    ) {
+        let mut store = Store::new();
+        let atom = |store: &mut Store, i: usize| store.atom_named(&format!("p{i}")).unwrap();
+        let mut f = atom(&mut store, 0);
+        for (kind, width, name) in spine {
+            let other = atom(&mut store, name);
+            let g = match kind {
+                0 => store.unary(UnaryOp::Not, f),
+                1 => store.unary(UnaryOp::Next, f),
+                2 => store.unary(UnaryOp::Eventually, f),
+                3 => store.unary(UnaryOp::Always, f),
+                4 => store.binary(BinaryOp::Until, f, other),
+                5 => store.binary(BinaryOp::Release, other, f),
+                6 => store.binary(BinaryOp::Xor, f, other),
+                7 => store.binary(BinaryOp::Implies, other, f),
+                8 => store.binary(BinaryOp::WeakUntil, f, other),
+                _ => {
+                    let op = if kind == 9 { NaryOp::And } else { NaryOp::Or };
+                    let mut operands = vec![f];
+                    operands.extend((0..width).map(|k| {
+                        let a = atom(&mut store, (name + k) % 256);
+                        if k % 3 == 0 { store.unary(UnaryOp::Next, a) } else { a }
+                    }));
+                    store.nary(op, &operands)
+                }
+            };
+            if store.depth(g) > MAX_NESTING {
+                break;
+            }
+            f = g;
+        }
+        let text = store.display(f).to_string();
+        prop_assert_eq!(store.parse(&text), Ok(f));
+        let prefix = store.to_prefix(f);
+        prop_assert_eq!(store.parse_prefix(&prefix), Ok(f));
+        prop_assert_eq!(store.parse_any(&prefix), Ok(f));
     }
 }

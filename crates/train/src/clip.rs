@@ -70,6 +70,29 @@ pub fn clip_grad_norm<M: Module>(
     Some(total)
 }
 
+struct ParameterSum {
+    total: Option<Tensor<1>>,
+}
+
+impl ModuleVisitor for ParameterSum {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let sum = param.val().inner().sum();
+        self.total = Some(match self.total.take() {
+            Some(t) => t + sum,
+            None => sum,
+        });
+    }
+}
+
+/// The sum of every float parameter of `module` (`[1]`, a tensor op: nothing is read back),
+/// or `None` for a module without parameters. It is finite exactly when every parameter is
+/// finite and their sum does not overflow: the trainer's test for divergence.
+pub fn parameter_sum<M: Module>(module: &M) -> Option<Tensor<1>> {
+    let mut sum = ParameterSum { total: None };
+    module.visit(&mut sum);
+    sum.total
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

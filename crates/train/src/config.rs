@@ -82,7 +82,7 @@ impl Default for PpoConfig {
 impl PpoConfig {
     /// Samples per update: `envs · steps`.
     pub fn batch_size(&self) -> usize {
-        self.envs * self.steps
+        self.envs.saturating_mul(self.steps)
     }
 }
 
@@ -218,22 +218,70 @@ impl Default for TrainConfig {
     }
 }
 
+/// The most environments a rollout steps at once (`ppo.envs`). Every size a config gives has
+/// an upper bound, far above any experiment's, so that a typo is an error naming the field
+/// instead of an allocation that aborts the process or a loop that never ends.
+pub const MAX_ENVS: usize = 1024;
+/// The most steps of one rollout per environment (`ppo.steps`).
+pub const MAX_ROLLOUT_STEPS: usize = 8192;
+/// The most samples of one rollout (`ppo.envs × ppo.steps`) and of a minibatch.
+pub const MAX_BATCH: usize = 1 << 17;
+/// The most passes over a rollout (`ppo.epochs`).
+pub const MAX_EPOCHS: usize = 1000;
+/// The most episodes per task of a test or an evaluation.
+pub const MAX_EPISODES_PER_TASK: usize = 10_000;
+/// The most episodes run side by side in a test or an evaluation.
+pub const MAX_PARALLEL: usize = 4096;
+/// The most tasks a test samples per level.
+pub const MAX_TASKS_PER_LEVEL: usize = 100_000;
+/// The most episodes of one evaluation (tasks × episodes per task).
+pub const MAX_EVAL_EPISODES: usize = 1 << 22;
+/// The most threads stepping environments.
+pub const MAX_THREADS: usize = 256;
+
+/// `value` of `field` is between 1 and `max`.
+pub(crate) fn check_size(field: &'static str, value: usize, max: usize) -> Result<(), TrainError> {
+    if value == 0 {
+        return Err(TrainError::config(field, "must be at least 1"));
+    }
+    if value > max {
+        return Err(TrainError::config(
+            field,
+            format!("must be at most {max}, got {value}"),
+        ));
+    }
+    Ok(())
+}
+
 impl TrainConfig {
     /// Checks every value a run depends on, naming the first field at fault.
     pub fn validate(&self) -> Result<(), TrainError> {
         let p = &self.ppo;
-        let positive = [
-            ("ppo.envs", p.envs),
-            ("ppo.steps", p.steps),
-            ("ppo.epochs", p.epochs),
-            ("ppo.minibatch_size", p.minibatch_size),
-            ("test.episodes_per_task", self.test.episodes_per_task),
-            ("test.parallel", self.test.parallel),
+        let sizes = [
+            ("ppo.envs", p.envs, MAX_ENVS),
+            ("ppo.steps", p.steps, MAX_ROLLOUT_STEPS),
+            ("ppo.epochs", p.epochs, MAX_EPOCHS),
+            ("ppo.minibatch_size", p.minibatch_size, MAX_BATCH),
+            (
+                "test.episodes_per_task",
+                self.test.episodes_per_task,
+                MAX_EPISODES_PER_TASK,
+            ),
+            ("test.parallel", self.test.parallel, MAX_PARALLEL),
+            ("threads", self.threads, MAX_THREADS),
         ];
-        for (field, value) in positive {
-            if value == 0 {
-                return Err(TrainError::config(field, "must be at least 1"));
-            }
+        for (field, value, max) in sizes {
+            check_size(field, value, max)?;
+        }
+        if p.batch_size() > MAX_BATCH {
+            return Err(TrainError::config(
+                "ppo.envs",
+                format!(
+                    "× ppo.steps is the rollout's size, which must be at most {MAX_BATCH}, got \
+                     {} × {}",
+                    p.envs, p.steps
+                ),
+            ));
         }
         if !(p.lr.is_finite() && p.lr > 0.0) {
             return Err(TrainError::config(
@@ -272,11 +320,8 @@ impl TrainConfig {
         if p.clip <= 0.0 {
             return Err(TrainError::config("ppo.clip", "must be positive (PPO's ε)"));
         }
-        if self.test.tasks_per_level == Some(0) {
-            return Err(TrainError::config(
-                "test.tasks_per_level",
-                "must be at least 1 (or unset for the scenario's default)",
-            ));
+        if let Some(tasks) = self.test.tasks_per_level {
+            check_size("test.tasks_per_level", tasks, MAX_TASKS_PER_LEVEL)?;
         }
         if let Some(holdout) = &self.holdout {
             holdout
@@ -293,6 +338,15 @@ impl TrainConfig {
             Scenario::Arm => CONTINUOUS_ENTROPY_COEF,
             Scenario::Nav1 | Scenario::Nav2 => DISCRETE_ENTROPY_COEF,
         })
+    }
+
+    /// The config with the scenario's defaults filled in where it leaves them unset (the step
+    /// budget and the entropy bonus): what a trainer runs. Two configs run the same
+    /// experiment exactly when their resolved forms are equal.
+    pub fn resolved(mut self) -> TrainConfig {
+        self.total_steps = Some(self.step_budget());
+        self.ppo.entropy_coef = Some(self.entropy_coef());
+        self
     }
 
     /// The step budget: [`TrainConfig::total_steps`] or the scenario's paper budget.
@@ -480,5 +534,46 @@ mod tests {
                 .to_string()
                 .contains("test.tasks_per_level")
         );
+    }
+
+    /// Regression: `ppo.envs` 1e12 and `test.episodes_per_task` 1e9 aborted on allocation,
+    /// `ppo.steps` u64::MAX never ended, `threads` 0 passed.
+    #[test]
+    fn sizes_beyond_their_bounds_name_the_field_and_the_limit() {
+        type Case = (&'static str, fn(&mut TrainConfig), &'static str);
+        let cases: [Case; 8] = [
+            (
+                "ppo.envs",
+                |c| c.ppo.envs = 1_000_000_000_000,
+                "at most 1024",
+            ),
+            ("ppo.steps", |c| c.ppo.steps = usize::MAX, "at most 8192"),
+            ("ppo.epochs", |c| c.ppo.epochs = 1_000_000, "at most 1000"),
+            (
+                "test.episodes_per_task",
+                |c| c.test.episodes_per_task = 1_000_000_000,
+                "at most 10000",
+            ),
+            ("test.parallel", |c| c.test.parallel = usize::MAX, "at most"),
+            ("threads", |c| c.threads = 0, "at least 1"),
+            ("threads", |c| c.threads = 100_000, "at most 256"),
+            (
+                "ppo.envs",
+                |c| {
+                    c.ppo.envs = 1024;
+                    c.ppo.steps = 8192;
+                },
+                "rollout's size, which must be at most 131072",
+            ),
+        ];
+        for (field, set, says) in cases {
+            let mut c = TrainConfig::default();
+            set(&mut c);
+            let message = c.validate().unwrap_err().to_string();
+            assert!(
+                message.contains(&format!("`{field}`")) && message.contains(says),
+                "{field}: {message}"
+            );
+        }
     }
 }

@@ -62,6 +62,17 @@ pub enum TrainError {
     /// method or observation mode than its configuration builds).
     #[error("checkpoint does not match its configuration: {0}")]
     Mismatch(String),
+    /// Training produced a non-finite loss or parameter: the run cannot go on.
+    #[error(
+        "training diverged at update {update}: {what} is not finite (is the learning rate too \
+         high?); the run stops, and its last checkpoint holds the last good weights"
+    )]
+    Diverged {
+        /// The update that diverged.
+        update: u64,
+        /// What turned non-finite (`policy_loss`, `the policy's parameters`, …).
+        what: &'static str,
+    },
     /// Reading or writing a checkpoint file failed.
     #[error("checkpoint file `{path}`: {message}")]
     Io {

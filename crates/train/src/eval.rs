@@ -28,6 +28,7 @@ use siams_policy::ActorCritic;
 use siams_spec::{SPEC_DIM, SpecRegion, SymbolSpec};
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
+use crate::config::{MAX_EPISODES_PER_TASK, MAX_EVAL_EPISODES, MAX_PARALLEL, check_size};
 use crate::rollout::{HostActions, read_batch};
 use crate::{TrainConfig, TrainError};
 
@@ -462,14 +463,23 @@ pub(crate) async fn run_eval(
     curriculum: &[String],
     eval: &EvalConfig,
 ) -> Result<EvalReport, TrainError> {
-    if eval.episodes == 0 {
-        return Err(TrainError::config("eval.episodes", "must be at least 1"));
-    }
+    check_size("eval.episodes", eval.episodes, MAX_EPISODES_PER_TASK)?;
+    check_size("eval.parallel", eval.parallel, MAX_PARALLEL)?;
     let tasks = if eval.tasks.is_empty() {
         curriculum
     } else {
         &eval.tasks
     };
+    if tasks.len().saturating_mul(eval.episodes) > MAX_EVAL_EPISODES {
+        return Err(TrainError::config(
+            "eval.episodes",
+            format!(
+                "× the {} tasks is the evaluation's size, which must be at most \
+                 {MAX_EVAL_EPISODES} episodes",
+                tasks.len()
+            ),
+        ));
+    }
     let region = eval.region.resolve(config)?;
     let known = config.scenario.propositions();
     if let Some((name, _)) = eval.fixed_specs.iter().find(|(p, _)| !known.contains(p)) {

@@ -87,8 +87,10 @@ pub use block::block_on;
 pub use block::now_or_never;
 pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
 pub use config::{
-    CONTINUOUS_ENTROPY_COEF, CurriculumKind, DISCRETE_ENTROPY_COEF, PpoConfig, TestConfig,
-    TrainConfig, default_test_tasks_per_level,
+    CONTINUOUS_ENTROPY_COEF, CurriculumKind, DISCRETE_ENTROPY_COEF, MAX_BATCH, MAX_ENVS,
+    MAX_EPISODES_PER_TASK, MAX_EPOCHS, MAX_EVAL_EPISODES, MAX_PARALLEL, MAX_ROLLOUT_STEPS,
+    MAX_TASKS_PER_LEVEL, MAX_THREADS, PpoConfig, TestConfig, TrainConfig,
+    default_test_tasks_per_level,
 };
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use error::TrainError;

@@ -387,3 +387,29 @@ fn an_agent_acts_in_a_pixel_world_with_a_state_policy_and_refuses_other_worlds()
     assert!(err.to_string().contains("nav scenario nav1"), "{err}");
     assert!(Agent::from_checkpoint(&bytes[..100], 0).is_err());
 }
+
+/// Regression: `ppo.lr` 1e6 turned every loss NaN (logged as null) and the run ended "well"
+/// with a NaN policy.
+#[test]
+fn a_diverging_run_stops_with_an_error_naming_what_diverged() {
+    let mut config = tiny(Method::Siams);
+    config.ppo.lr = 1e6;
+    config.total_steps = Some(16 * 40);
+    let mut t = Trainer::new(config).unwrap();
+    let mut last_good = 0;
+    let err = loop {
+        match t.step_blocking() {
+            Ok(m) => last_good = m.update,
+            Err(e) => break e,
+        }
+        assert!(!t.done(), "40 updates at lr 1e6 and no divergence seen");
+    };
+    let message = err.to_string();
+    assert!(message.contains("diverged at update"), "{message}");
+    let TrainError::Diverged { update, what } = err else {
+        panic!("{message}");
+    };
+    // The diverged update is not counted.
+    assert_eq!((update, t.updates()), (last_good + 1, last_good));
+    assert!(!what.is_empty());
+}

@@ -31,7 +31,7 @@ use web_time::Instant;
 
 use crate::adam::Adam;
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
-use crate::clip::clip_grad_norm;
+use crate::clip::{clip_grad_norm, parameter_sum};
 use crate::curriculum::{CurriculumState, TaskResult};
 use crate::eval::{
     Actor, EpisodeJob, EpisodeRunner, EvalConfig, EvalReport, RunSettings, SPEC_STREAM, Specs,
@@ -40,7 +40,7 @@ use crate::eval::{
 use crate::gae::{explained_variance, gae};
 use crate::loss::{PpoInputs, ppo_loss};
 use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
-use crate::{CurriculumKind, TrainConfig, TrainError};
+use crate::{CurriculumKind, MAX_EVAL_EPISODES, TrainConfig, TrainError};
 
 /// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
 /// tests never replay training episodes.
@@ -106,6 +106,30 @@ struct UpdateLosses {
     approx_kl: f32,
     clip_frac: f32,
     grad_norm: f32,
+    /// Whether every parameter is finite after the update.
+    parameters_finite: bool,
+}
+
+impl UpdateLosses {
+    /// A [`TrainError::Diverged`] naming what turned non-finite in `update`, if anything did.
+    fn check_finite(&self, update: u64) -> Result<(), TrainError> {
+        let named = [
+            ("policy_loss", self.policy_loss),
+            ("value_loss", self.value_loss),
+            ("entropy", self.entropy),
+            ("approx_kl", self.approx_kl),
+            ("grad_norm", self.grad_norm),
+        ];
+        let what = named
+            .iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|&(name, _)| name)
+            .or((!self.parameters_finite).then_some("the policy's parameters"));
+        match what {
+            Some(what) => Err(TrainError::Diverged { update, what }),
+            None => Ok(()),
+        }
+    }
 }
 
 /// What the episodes that ended during one rollout did.
@@ -217,14 +241,13 @@ impl Trainer {
 
     /// [`Trainer::new_on`] whose environment batch is seeded with `env_seed`.
     pub(crate) fn build(
-        mut config: TrainConfig,
+        config: TrainConfig,
         env_seed: u64,
         device: Device,
     ) -> Result<Trainer, TrainError> {
         config.validate()?;
         // A trainer's config holds every default it resolved, so a checkpoint says what ran.
-        config.total_steps = Some(config.step_budget());
-        config.ppo.entropy_coef = Some(config.entropy_coef());
+        let config = config.resolved();
         let policy_config = config.policy_config()?;
         let infer_device = device.inner();
         let device = infer_device.clone().autodiff();
@@ -242,6 +265,7 @@ impl Trainer {
             config.test.threshold,
         );
         let tasks = curriculum_tasks(&config)?;
+        check_test_size(&config, &tasks)?;
         let action_space = probe.action_space();
         let obs_len = probe.observation_space().len();
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
@@ -343,6 +367,8 @@ impl Trainer {
         let ended = self.collect().await?;
         let rollout_seconds = started.elapsed().as_secs_f64();
         let losses = self.update(lr).await?;
+        // A diverged update is not counted or checkpointed: the run stops here.
+        losses.check_finite(self.updates + 1)?;
         let update_seconds = started.elapsed().as_secs_f64() - rollout_seconds;
         let batch = self.rollout.len() as u64;
         self.updates += 1;
@@ -604,7 +630,18 @@ impl Trainer {
                 ]);
             }
         }
-        let values = read_floats(logged).await?;
+        let parameters = parameter_sum(&self.model);
+        let has_parameters = parameters.is_some();
+        logged.extend(parameters);
+        let mut values = read_floats(logged).await?;
+        let parameters_finite = if has_parameters {
+            values
+                .pop()
+                .and_then(|v| v.first().copied())
+                .is_some_and(f32::is_finite)
+        } else {
+            true
+        };
         let mut sums = [0.0f32; 6];
         let mut count = 0usize;
         for group in values.chunks(6) {
@@ -628,6 +665,7 @@ impl Trainer {
             approx_kl,
             clip_frac,
             grad_norm,
+            parameters_finite,
         })
     }
 
@@ -741,6 +779,26 @@ impl Trainer {
     pub fn evaluate_blocking(&mut self, eval: &EvalConfig) -> Result<EvalReport, TrainError> {
         crate::block_on(self.evaluate(eval))
     }
+}
+
+/// The largest curriculum test (every level active) runs at most [`MAX_EVAL_EPISODES`]
+/// episodes.
+fn check_test_size(config: &TrainConfig, tasks: &[Vec<String>]) -> Result<(), TrainError> {
+    let sample = config.test_tasks_per_level();
+    let tested: usize = tasks
+        .iter()
+        .map(|level| sample.map_or(level.len(), |n| n.min(level.len())))
+        .sum();
+    if tested.saturating_mul(config.test.episodes_per_task) > MAX_EVAL_EPISODES {
+        return Err(TrainError::config(
+            "test.episodes_per_task",
+            format!(
+                "× the {tested} tasks of a test of every level is the test's size, which must \
+                 be at most {MAX_EVAL_EPISODES} episodes"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Observation rows `base..base + n` of the rollout.
