@@ -1,4 +1,5 @@
-//! Global gradient-norm clipping over every parameter, as PyTorch's `clip_grad_norm_`.
+//! Walks over every parameter: global gradient-norm clipping, as PyTorch's
+//! `clip_grad_norm_`, and the parameter sum the trainer's divergence test reads back.
 //!
 //! burn's `GradientClipping::Norm` clips each parameter's
 //! gradient by its own norm. PPO (CleanRL, torch-ac) clips the norm of *all* gradients taken
