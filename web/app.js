@@ -215,6 +215,7 @@ function start(api) {
   }
 
   input.addEventListener('input', () => {
+    $('link-note').hidden = true;
     clearTimeout(timer);
     timer = setTimeout(() => guard(update), DEBOUNCE_MS);
   });
@@ -232,8 +233,11 @@ function start(api) {
 
   guard(() => startWorld(api));
   guard(startTraining);
-  const fromHash = location.hash.startsWith('#f=') ? safeDecode(location.hash.slice(3)) : null;
-  input.value = fromHash ?? PRESETS[0][1];
+  const link = formulaFromLink(location.hash);
+  const linkNote = $('link-note');
+  linkNote.textContent = link.note ?? '';
+  linkNote.hidden = !link.note;
+  input.value = link.formula ?? PRESETS[0][1];
   input.disabled = false;
   preset.disabled = false;
   update();
@@ -250,6 +254,24 @@ function countNodes(t) {
     stack.push(...(x.children || []));
   }
   return n;
+}
+
+/** How much of a link's unreadable hash a note quotes (characters). */
+const QUOTE_CHARS = 40;
+
+/**
+ * The formula a link carries (`#f=` and the formula, percent-encoded, as `update` writes it),
+ * or `{formula: null, note}` saying why the hash holds none. A formula that reads but does not
+ * parse is returned as it is: the playground shows its parse error.
+ */
+function formulaFromLink(hash) {
+  if (hash === '' || hash === '#') return { formula: null };
+  const isLink = hash.startsWith('#f=');
+  const formula = isLink ? safeDecode(hash.slice(3)) : null;
+  if (formula !== null) return { formula };
+  const quoted = JSON.stringify(hash.length > QUOTE_CHARS ? `${hash.slice(0, QUOTE_CHARS)}…` : hash);
+  const why = isLink ? 'its formula is not valid percent-encoding' : 'it is not a formula link (#f= and a formula)';
+  return { formula: null, note: `The address's ${quoted} was ignored: ${why}. Showing the first preset.` };
 }
 
 function safeDecode(s) {

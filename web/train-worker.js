@@ -1,7 +1,8 @@
 // The training worker: runs the wasm `Training` API (crates/web/src/worker.rs) off the page's
 // main thread, so training never blocks drawing or dragging.
 //
-// Messages in:  {type: 'create', config, backend} | {type: 'resume', bytes, backend}
+// Messages in:  {type: 'create', config, backend, run?} (run: start training once created)
+//               | {type: 'resume', bytes, backend}
 //               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
 // Messages out: {type: 'ready', info, heatmap} | {type: 'running'} | {type: 'paused', info}
 //               | {type: 'update', metrics, done, info, heatmap} | {type: 'policy', bytes}
@@ -10,13 +11,15 @@
 // The page builds with stable file names (Trunk.toml: filehash = false), so the worker imports
 // the same wasm module as the page.
 
-import init, { Training } from '../siams-web.js';
+import init, { Training, memory_bytes as memoryBytes } from '../siams-web.js';
 
 /** Every this many updates (and after every test) the world view gets the latest policy. */
 const POLICY_EVERY = 5;
 
 // A Rust panic in the worker reaches the page's banner through a message.
 self.siamsReportPanic = (message) => self.postMessage({ type: 'panic', message });
+// For the browser tests and the curious: the worker's wasm memory in bytes.
+self.siamsMemoryBytes = memoryBytes;
 
 const started = init({ module_or_path: new URL('../siams-web_bg.wasm', import.meta.url) });
 let training = null;
@@ -98,23 +101,29 @@ async function run() {
   post({ type: 'paused', info });
 }
 
+/** Starts the training loop beside the message queue, unless it runs already. */
+function start() {
+  if (running) return;
+  running = true;
+  run().catch((e) => {
+    running = false;
+    fail(String(e?.message ?? e));
+    post({ type: 'paused', info: null });
+  });
+}
+
 async function handle(message) {
   await started;
   switch (message.type) {
     case 'create':
-      return adopt(await Training.create(JSON.stringify(message.config), message.backend));
+      await adopt(await Training.create(JSON.stringify(message.config), message.backend));
+      if (message.run && training) start();
+      return undefined;
     case 'resume':
       return adopt(await Training.resume(message.bytes, message.backend));
     case 'run':
       if (!training) return fail('there is no run to start');
-      if (!running) {
-        running = true;
-        run().catch((e) => {
-          running = false;
-          fail(String(e?.message ?? e));
-          post({ type: 'paused', info: null });
-        });
-      }
+      start();
       return undefined;
     case 'pause':
       running = false;

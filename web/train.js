@@ -5,29 +5,33 @@
 // (`siams-scenario` events).
 
 import { drawHeatmap, drawLines, heatmapCell } from './chart.js';
+import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
 
-
-/** The form's numeric fields: id → [path in the TrainConfig, parse]. */
+/** The form's numeric fields: id → [path in the TrainConfig, whether it is a whole number]. */
 const NUMBERS = {
-  'train-seed': [['seed'], parseInt],
-  'train-envs': [['ppo', 'envs'], parseInt],
-  'train-steps': [['ppo', 'steps'], parseInt],
-  'train-lr': [['ppo', 'lr'], parseFloat],
-  'train-epochs': [['ppo', 'epochs'], parseInt],
-  'train-minibatch': [['ppo', 'minibatch_size'], parseInt],
-  'train-entropy': [['ppo', 'entropy_coef'], parseFloat],
-  'train-test-every': [['test', 'every_updates'], parseInt],
-  'train-test-episodes': [['test', 'episodes_per_task'], parseInt],
-  'train-total': [['total_steps'], parseInt],
+  'train-seed': [['seed'], true],
+  'train-envs': [['ppo', 'envs'], true],
+  'train-steps': [['ppo', 'steps'], true],
+  'train-lr': [['ppo', 'lr'], false],
+  'train-epochs': [['ppo', 'epochs'], true],
+  'train-minibatch': [['ppo', 'minibatch_size'], true],
+  'train-entropy': [['ppo', 'entropy_coef'], false],
+  'train-test-every': [['test', 'every_updates'], true],
+  'train-test-episodes': [['test', 'episodes_per_task'], true],
+  'train-total': [['total_steps'], true],
 };
 
 /** Form fields that may stay empty: the trainer then uses the scenario's default. */
 const OPTIONAL = new Set(['train-entropy']);
 
-/** The TrainConfig the form describes; throws a message naming a field that is not a number. */
+/**
+ * The TrainConfig the form describes; throws a message naming a field that does not hold a
+ * non-negative number (a whole one where the config needs one). Upper bounds are the trainer's
+ * to check: its error names the config field and its limit.
+ */
 export function configFromForm() {
   const scenario = $('train-scenario').value;
   const config = {
@@ -38,18 +42,15 @@ export function configFromForm() {
     ppo: {},
     test: {},
   };
-  for (const [id, [path, parse]] of Object.entries(NUMBERS)) {
+  for (const [id, [path, whole]] of Object.entries(NUMBERS)) {
     const input = $(id);
     // An empty optional field leaves the scenario's default to the trainer.
-    if (OPTIONAL.has(id) && input.value.trim() === '') continue;
-    const value = parse(input.value);
-    if (!Number.isFinite(value) || value < 0) {
-      const name = input.labels?.[0]?.textContent ?? id;
-      throw new Error(`${name}: "${input.value}" is not a non-negative number`);
-    }
+    if (OPTIONAL.has(id) && input.value.trim() === '' && !input.validity.badInput) continue;
+    const read = readNumber(input, { whole, min: 0 });
+    if (!read.ok) throw new Error(read.message);
     let at = config;
     for (const key of path.slice(0, -1)) at = at[key];
-    at[path[path.length - 1]] = value;
+    at[path[path.length - 1]] = read.value;
   }
   return config;
 }
@@ -202,6 +203,13 @@ export function startTraining() {
         break;
       case 'error':
         showError(m.message);
+        if (!info) {
+          // The run was not created (the trainer refused its config): nothing is left running.
+          worker?.terminate();
+          worker = null;
+          running = false;
+          setStatus('idle');
+        }
         break;
       default:
         break;
@@ -222,11 +230,6 @@ export function startTraining() {
     return w;
   }
 
-  function spawn() {
-    if (!worker) worker = newWorker(onMessage);
-    return worker;
-  }
-
   function reset() {
     if (worker) worker.terminate();
     worker = null;
@@ -245,8 +248,16 @@ export function startTraining() {
 
   $('train-start').addEventListener('click', () => guard(() => {
     showError(null);
-    const w = spawn();
-    if (!info) {
+    if (info) {
+      const total = readNumber($('train-total'), { whole: true, min: 1 });
+      if (!total.ok) {
+        showError(total.message);
+        return;
+      }
+      if (total.value !== info.config.total_steps) worker.postMessage({ type: 'budget', total: total.value });
+      worker.postMessage({ type: 'run' });
+    } else {
+      // The form is read before a worker exists: a field the run cannot take starts nothing.
       let config;
       try {
         config = configFromForm();
@@ -255,14 +266,9 @@ export function startTraining() {
         return;
       }
       setStatus('starting…');
-      w.postMessage({ type: 'create', config, backend: $('train-backend').value });
-    } else {
-      const total = parseInt($('train-total').value, 10);
-      if (Number.isFinite(total) && total !== info.config.total_steps) {
-        w.postMessage({ type: 'budget', total });
-      }
+      worker = newWorker(onMessage);
+      worker.postMessage({ type: 'create', config, backend: $('train-backend').value, run: true });
     }
-    w.postMessage({ type: 'run' });
     running = true;
     render();
   }));

@@ -4,6 +4,7 @@
 // takes each policy of the training panel (`siams-policy` events) to drive the agent, and
 // announces a change of scenario as `siams-scenario`.
 
+import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
@@ -17,6 +18,9 @@ const FIELDS = {
 
 /** The ranges object of `state.ranges` that holds `kind`'s fields. */
 const RANGE_KEY = { area: 'area', cone: 'cone', reach: 'reach' };
+
+/** The largest episode seed the seed field takes (its `max`). */
+const MAX_SEED = 0xffffffff;
 
 /** Colours of the detectable areas, by proposition index (as the native top view). */
 const AREA_COLOURS = ['#78c878', '#e69650', '#9696eb', '#dc78c8', '#6ec8d2', '#d2c864'];
@@ -45,6 +49,7 @@ export function startWorld(api) {
   let policyBytes = null; // the latest checkpoint from the training panel
   let policyInfo = null; // what the view's policy is ({method, obs, scenario}), if it fits
   let policyTimer = null; // the Run-policy loop, while running
+  let seed = 1; // the episode seed in force (the seed field's last valid value)
 
   const frame = document.createElement('canvas');
   frame.width = 80;
@@ -281,7 +286,15 @@ export function startWorld(api) {
   function editSpec(proposition, tr) {
     const spec = { kind: tr.dataset.kind };
     for (const input of tr.querySelectorAll('input')) {
-      spec[input.dataset.field] = input.value === '' ? NaN : Number(input.value);
+      const field = input.dataset.field;
+      const read = readNumber(input, { name: `${proposition}'s ${field}` });
+      if (!read.ok) {
+        const now = state.areas.find((a) => a.proposition === proposition)?.spec[field];
+        showError(`${read.message}; it stays ${roundTo(now, 3)}`);
+        renderSpecs(true);
+        return;
+      }
+      spec[field] = read.value;
     }
     apply(world.set_spec(proposition, spec));
     // A refused value goes back to the spec in force.
@@ -305,7 +318,6 @@ export function startWorld(api) {
     world.free();
     world = next;
     scenarioSelect.value = scenario;
-    const seed = seedNumber();
     state = world.reset(seed).state;
     ensureArmView();
     attachPolicy();
@@ -317,7 +329,7 @@ export function startWorld(api) {
   /** Gives the current view the latest policy; shows what it is, or why it does not fit. */
   function attachPolicy() {
     if (!policyBytes) return;
-    const result = world.set_policy(policyBytes, seedNumber());
+    const result = world.set_policy(policyBytes, seed);
     policyInfo = result.ok ? result : null;
     const label = $('world-policy');
     label.textContent = result.ok
@@ -337,7 +349,7 @@ export function startWorld(api) {
   /** One policy step; at the episode's end, a fresh episode after a pause while running. */
   function policyStep() {
     if (state.done) {
-      if (policyTimer !== null) apply(world.reset(seedNumber()));
+      if (policyTimer !== null) apply(world.reset(seed));
       return;
     }
     apply(world.policy_step());
@@ -411,9 +423,16 @@ export function startWorld(api) {
       });
   }
 
-  function seedNumber() {
-    const n = Number(seedInput.value);
-    return Number.isInteger(n) && n >= 0 && n <= 0xffffffff ? n : 0;
+  /** Takes the seed field's value, or says why not and puts the seed in force back. */
+  function changeSeed() {
+    const read = readNumber(seedInput, { whole: true, min: 0 });
+    if (!read.ok || read.value > MAX_SEED) {
+      showError(read.ok ? `Seed: ${read.value} is above ${MAX_SEED}` : read.message);
+      seedInput.value = String(seed);
+      return;
+    }
+    seed = read.value;
+    apply(world.reset(seed));
   }
 
   // ---- input ------------------------------------------------------------------------
@@ -463,8 +482,8 @@ export function startWorld(api) {
     if (task !== null) setTask(task);
     else render();
   }));
-  $('world-reset').addEventListener('click', () => guard(() => apply(world.reset(seedNumber()))));
-  seedInput.addEventListener('change', () => guard(() => apply(world.reset(seedNumber()))));
+  $('world-reset').addEventListener('click', () => guard(() => apply(world.reset(seed))));
+  seedInput.addEventListener('change', () => guard(changeSeed));
   $('world-autopilot').addEventListener('click', () => guard(() => apply(world.autopilot())));
   $('world-paper-ranges').addEventListener('change', (event) => guard(() => {
     apply(world.set_paper_ranges(event.target.checked));
@@ -491,7 +510,8 @@ export function startWorld(api) {
     policy: () => policyInfo,
     policyRunning: () => policyTimer !== null,
   };
-  state = world.reset(seedNumber()).state;
+  seedInput.value = String(seed);
+  state = world.reset(seed).state;
   render();
 }
 

@@ -4,6 +4,8 @@
 // tests expect `cargo xtask serve` on the default address. The browser is Debian's chromium
 // (/usr/bin/chromium) driven by playwright-core: nothing is downloaded.
 
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { inflateSync } from 'node:zlib';
 
 import { chromium } from 'playwright-core';
@@ -43,11 +45,12 @@ export async function launch({ webgpu = false } = {}) {
  * Opens a new page at `url` and waits until the page reports `window.siamsReady === true`.
  *
  * @param {import('playwright-core').Browser} browser from `launch()`.
+ * @param {{ hash?: string }} [options] `hash`: what follows the page's address (`#f=…`).
  * @returns {Promise<{ page: import('playwright-core').Page, errors: string[] }>} `errors` collects
  *   console messages of type 'error' and uncaught page errors, from before navigation on; a test
  *   usually ends with `assert.deepEqual(errors, [])`.
  */
-export async function openPage(browser) {
+export async function openPage(browser, { hash = '' } = {}) {
   const page = await browser.newPage();
   const errors = [];
   page.on('console', (msg) => {
@@ -58,7 +61,7 @@ export async function openPage(browser) {
   page.on('pageerror', (err) => {
     errors.push(`pageerror: ${err.stack || err.message || String(err)}`);
   });
-  await page.goto(url);
+  await page.goto(url + hash);
   try {
     await page.waitForFunction(() => window.siamsReady === true, null, {
       timeout: READY_TIMEOUT_MS,
@@ -165,4 +168,56 @@ export async function colours(page, testid) {
     for (let i = 0; i < data.length; i += 4) seen.add((data[i] << 16) | (data[i + 1] << 8) | data[i + 2]);
     return seen.size;
   }, testid);
+}
+
+// ---- the training panel -------------------------------------------------------------------
+
+/** How long the first updates may take (ms): SwiftShader WebGPU compiles every kernel. */
+export const TRAIN_MS = 180_000;
+
+/** A run small enough for a headless browser: 4 × 32 steps an update, a test every 2. */
+export const SMALL = {
+  'train-envs': 4,
+  'train-steps': 32,
+  'train-minibatch': 64,
+  'train-epochs': 2,
+  'train-test-every': 2,
+  'train-test-episodes': 2,
+};
+
+/** Fills the training form's fields (`{testid: value}`). */
+export async function fillForm(page, fields) {
+  for (const [id, value] of Object.entries(fields)) await page.getByTestId(id).fill(String(value));
+}
+
+/** The training panel's state (`window.siamsTrain.state()`). */
+export const trainState = (page) => page.evaluate(() => window.siamsTrain.state());
+
+/** Waits until `predicate(window.siamsTrain.state())` holds. */
+export async function waitTrain(page, predicate, arg, timeout = TRAIN_MS) {
+  await page.waitForFunction(
+    ([body, a]) => new Function('s', 'a', `return (${body})(s, a)`)(window.siamsTrain.state(), a),
+    [predicate.toString(), arg],
+    { timeout },
+  );
+}
+
+/** Clicks Save and returns the downloaded checkpoint's path. */
+export async function saveCheckpoint(page) {
+  const [download] = await Promise.all([
+    page.waitForEvent('download', { timeout: TRAIN_MS }),
+    page.getByTestId('train-save').click(),
+  ]);
+  const path = await download.path();
+  assert.equal(readFileSync(path).subarray(0, 8).toString('latin1'), 'SIAMSCKP');
+  return path;
+}
+
+/** Loads the checkpoint file at `path` (or `{name, mimeType, buffer}`) through the Load button. */
+export async function loadCheckpoint(page, file) {
+  const [chooser] = await Promise.all([
+    page.waitForEvent('filechooser'),
+    page.getByTestId('train-load-button').click(),
+  ]);
+  await chooser.setFiles(file);
 }

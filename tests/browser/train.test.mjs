@@ -4,23 +4,12 @@
 // view's policy acts while an area is dragged — on the CPU fallback and on WebGPU.
 
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
-import { SHOW_MS, colours, dragArea, launch, openPage, setTask } from './harness.mjs';
-
-/** How long the first updates may take (ms): SwiftShader WebGPU compiles every kernel. */
-const TRAIN_MS = 180_000;
-
-/** A run small enough for a headless browser: 4 × 32 steps an update, a test every 2. */
-const SMALL = {
-  'train-envs': 4,
-  'train-steps': 32,
-  'train-minibatch': 64,
-  'train-epochs': 2,
-  'train-test-every': 2,
-  'train-test-episodes': 2,
-};
+import {
+  SHOW_MS, SMALL, colours, dragArea, fillForm, launch, loadCheckpoint, openPage, saveCheckpoint, setTask,
+  trainState, waitTrain,
+} from './harness.mjs';
 
 let browser;
 
@@ -32,21 +21,6 @@ after(async () => {
   await browser?.close();
 });
 
-async function fillForm(page, fields) {
-  for (const [id, value] of Object.entries(fields)) await page.getByTestId(id).fill(String(value));
-}
-
-const trainState = (page) => page.evaluate(() => window.siamsTrain.state());
-
-/** Waits until `predicate(window.siamsTrain.state())` holds. */
-async function waitTrain(page, predicate, arg, timeout = TRAIN_MS) {
-  await page.waitForFunction(
-    ([body, a]) => new Function('s', 'a', `return (${body})(s, a)`)(window.siamsTrain.state(), a),
-    [predicate.toString(), arg],
-    { timeout },
-  );
-}
-
 /** A digest of a 2D canvas's pixels. */
 function canvasDigest(page, testid) {
   return page.evaluate((id) => {
@@ -56,17 +30,6 @@ function canvasDigest(page, testid) {
     for (let i = 0; i < d.length; i += 1) h = (h * 31 + d[i]) >>> 0;
     return h;
   }, testid);
-}
-
-/** Clicks Save and returns the downloaded checkpoint's path. */
-async function saveCheckpoint(page) {
-  const [download] = await Promise.all([
-    page.waitForEvent('download', { timeout: TRAIN_MS }),
-    page.getByTestId('train-save').click(),
-  ]);
-  const path = await download.path();
-  assert.equal(readFileSync(path).subarray(0, 8).toString('latin1'), 'SIAMSCKP');
-  return path;
 }
 
 test('CPU fallback: training updates the charts, pauses, saves and loads, and drives the world', async () => {
@@ -113,11 +76,7 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   const path = await saveCheckpoint(page);
   await page.getByTestId('train-reset').click();
   assert.equal((await trainState(page)).updates, 0);
-  const [chooser] = await Promise.all([
-    page.waitForEvent('filechooser'),
-    page.getByTestId('train-load-button').click(),
-  ]);
-  await chooser.setFiles(path);
+  await loadCheckpoint(page, path);
   await waitTrain(page, (s, n) => s.updates === n, paused.updates, 60_000);
   const loaded = await trainState(page);
   assert.equal(loaded.tests, paused.tests);

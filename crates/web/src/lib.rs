@@ -110,6 +110,17 @@ pub fn debug_panic(message: &str) {
     panic!("{message}");
 }
 
+/// The size of this instance's linear memory in bytes (0 off wasm). The page and the training
+/// worker each have their own instance; the long-session browser test watches both.
+#[wasm_bindgen]
+pub fn memory_bytes() -> f64 {
+    #[cfg(target_arch = "wasm32")]
+    let pages = core::arch::wasm32::memory_size(0);
+    #[cfg(not(target_arch = "wasm32"))]
+    let pages = 0;
+    (pages * 65_536) as f64
+}
+
 /// Analyses `text`: `{ok: true, canonical, prefix, co_safe, co_safe_reason, size, depth,
 /// propositions, tree, tree_truncated}` or `{ok: false, error}` (see [`analysis::analyze`]).
 #[wasm_bindgen(js_name = analyze)]
