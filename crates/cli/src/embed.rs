@@ -64,7 +64,7 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
     }
     let bytes = std::fs::read(&request.checkpoint)
         .map_err(|e| bad_input(format!("{}: {e}", request.checkpoint.display())))?;
-    let mut agent = Agent::from_checkpoint(&bytes, request.seed)
+    let mut agent = Agent::from_bytes(&bytes, request.seed)
         .map_err(|e| bad_input(format!("{}: {e}", request.checkpoint.display())))?;
     let config = agent.config().clone();
     let mut env = TaskEnv::new(config.scenario, config.obs)?;

@@ -24,6 +24,7 @@
 mod bench;
 mod embed;
 mod env;
+mod export;
 mod files;
 mod ltl;
 mod output;
@@ -68,8 +69,11 @@ enum Command {
     Env(EnvCommand),
     /// Train a policy with PPO and the curriculum, into a run folder.
     Train(TrainArgs),
-    /// Evaluate a checkpoint: success rate, mean return and length per task.
+    /// Evaluate a checkpoint or policy file: success rate, mean return and length per task.
     Eval(EvalArgs),
+    /// Write a checkpoint's policy alone (no optimizer state, no test history) as a policy
+    /// file, with its evaluations on fresh and held-out specs: what the page ships.
+    ExportPolicy(ExportPolicyArgs),
     /// The paper's Tables 1 and 2 over the run folders in a directory: mean ± std over seeds,
     /// starred against SIAMS, on training-distribution and held-out specs.
     Table(TableArgs),
@@ -134,7 +138,7 @@ struct TrainArgs {
 /// The arguments of `siams eval`.
 #[derive(Debug, Args)]
 struct EvalArgs {
-    /// The checkpoint (a run folder's checkpoint.bin).
+    /// The checkpoint (a run folder's checkpoint.bin) or a policy file (`siams export-policy`).
     #[arg(long)]
     checkpoint: PathBuf,
     /// Tasks to evaluate, separated by `;` (default: every curriculum task of the scenario).
@@ -163,6 +167,26 @@ struct EvalArgs {
     /// Also write the report to this file (`siams table` reads a run folder's eval.json).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+/// The arguments of `siams export-policy`.
+#[derive(Debug, Args)]
+struct ExportPolicyArgs {
+    /// The checkpoint (a run folder's checkpoint.bin).
+    #[arg(long)]
+    checkpoint: PathBuf,
+    /// The policy file to write (e.g. web/policies/nav1.bin).
+    #[arg(long)]
+    out: PathBuf,
+    /// Episodes per task of each evaluation (fresh specs, then held-out specs).
+    #[arg(long, default_value_t = 100)]
+    episodes: usize,
+    /// The seed of the evaluations' starts (a stream of its own, never a training or test one).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The seed of the specs drawn for each episode (a stream of its own).
+    #[arg(long, default_value_t = 1)]
+    spec_seed: u64,
 }
 
 /// The arguments of `siams sweep`.
@@ -198,7 +222,7 @@ struct PlotArgs {
 /// The arguments of `siams embed`.
 #[derive(Debug, Args)]
 struct EmbedArgs {
-    /// The checkpoint (a run folder's checkpoint.bin).
+    /// The checkpoint (a run folder's checkpoint.bin) or a policy file.
     #[arg(long)]
     checkpoint: PathBuf,
     /// Episodes to roll out (every step with a next symbol is a point).
@@ -498,6 +522,19 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 greedy: args.greedy,
             },
             args.out.as_deref(),
+            out,
+        ),
+        Command::ExportPolicy(args) => export::export_policy(
+            &export::ExportRequest {
+                checkpoint: args.checkpoint,
+                eval: train::EvalRequest {
+                    episodes: args.episodes,
+                    seed: args.seed,
+                    spec_seed: args.spec_seed,
+                    ..train::EvalRequest::default()
+                },
+                out: args.out,
+            },
             out,
         ),
         Command::Table(args) => {

@@ -250,16 +250,30 @@ fn eval_flag(field: &str) -> String {
     }
 }
 
-/// Evaluates a checkpoint: prints the [`EvalReport`] as JSON and, with `save_to`, writes it to
-/// that file too.
+/// Evaluates a checkpoint or policy file: prints the [`EvalReport`] as JSON and, with
+/// `save_to`, writes it to that file too.
 pub fn eval(
     checkpoint: &Path,
     request: &EvalRequest,
     save_to: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<()> {
-    let mut trainer = Trainer::load(checkpoint)
-        .map_err(|e| bad_input(format!("{}: {e}", checkpoint.display())))?;
+    let mut trainer = load_policy(checkpoint)?;
+    let report = evaluate(&mut trainer, request)?;
+    if let Some(path) = save_to {
+        write_json_atomic(path, &report)?;
+    }
+    write_json_line(out, &report)
+}
+
+/// The policy of a checkpoint or policy file at `path`, in a trainer that can evaluate it.
+pub fn load_policy(path: &Path) -> Result<Trainer> {
+    let bytes = fs::read(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+    Trainer::from_policy(&bytes).map_err(|e| bad_input(format!("{}: {e}", path.display())))
+}
+
+/// Runs `request` on `trainer`'s policy; errors name the `siams eval` flag at fault.
+pub fn evaluate(trainer: &mut Trainer, request: &EvalRequest) -> Result<EvalReport> {
     let probe = TaskEnv::new(trainer.config().scenario, ObsMode::State)
         .map_err(|e| bad_input(e.to_string()))?;
     let config = EvalConfig {
@@ -276,17 +290,13 @@ pub fn eval(
         greedy: request.greedy,
         ..EvalConfig::default()
     };
-    let report: EvalReport = trainer.evaluate_blocking(&config).map_err(|e| match e {
+    trainer.evaluate_blocking(&config).map_err(|e| match e {
         // Regression: `--episodes 0` was reported as `eval.episodes`.
         TrainError::Config { field, problem } => {
             bad_input(format!("{} {problem}", eval_flag(field)))
         }
         e => bad_input(e.to_string()),
-    })?;
-    if let Some(path) = save_to {
-        write_json_atomic(path, &report)?;
-    }
-    write_json_line(out, &report)
+    })
 }
 
 #[cfg(test)]

@@ -688,6 +688,52 @@ fn train_eval_and_table_run_end_to_end() {
         stderr(&output)
     );
 
+    // The policy alone, with its evaluations: smaller, and it evaluates as the checkpoint does.
+    let policy = dir.join("policy.bin");
+    let exported = json(&[
+        "export-policy",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--episodes",
+        "2",
+        "--out",
+        policy.to_str().unwrap(),
+    ]);
+    let size = std::fs::metadata(&policy).unwrap().len();
+    assert_eq!(exported["bytes"], size);
+    assert!(size < std::fs::metadata(&checkpoint).unwrap().len() / 2);
+    assert_eq!(exported["about"]["updates"], 3);
+    assert_eq!(exported["about"]["fresh"]["region"], "training");
+    assert_eq!(exported["about"]["holdout"]["region"], "holdout");
+    assert_eq!(exported["about"]["fresh"]["episodes_per_task"], 2);
+    let of = |file: &std::path::Path| {
+        json(&[
+            "eval",
+            "--checkpoint",
+            file.to_str().unwrap(),
+            "--episodes",
+            "2",
+        ])
+    };
+    let from_policy = of(&policy);
+    assert_eq!(from_policy, of(&checkpoint));
+    assert_eq!(
+        from_policy["mean_success"],
+        exported["about"]["fresh"]["mean_success"]
+    );
+    let output = bad_input(&[
+        "export-policy",
+        "--checkpoint",
+        eval_out.to_str().unwrap(),
+        "--out",
+        policy.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&output).contains("neither `SIAMSCKP` nor `SIAMSPOL`"),
+        "{}",
+        stderr(&output)
+    );
+
     // Regression: a huge --episodes panicked ("capacity overflow"); 0 was named `eval.episodes`.
     let path = checkpoint.to_str().unwrap();
     for (episodes, says) in [

@@ -12,13 +12,15 @@ use siams_env::{Action, Env, ObsMode, TaskEnv};
 use siams_policy::ActorCritic;
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
-use crate::checkpoint::{Parts, decode, load_weights, read_config};
+use crate::checkpoint::load_weights;
 use crate::eval::choose_actions;
+use crate::policy::{PolicyAbout, PolicyParts, read_policy};
 use crate::{TrainConfig, TrainError};
 
 /// A checkpoint's policy, ready to act in environments of its world and scenario.
 pub struct Agent {
     config: TrainConfig,
+    about: PolicyAbout,
     model: ActorCritic,
     space: TaskSpace,
     device: Device,
@@ -28,24 +30,32 @@ pub struct Agent {
 }
 
 impl Agent {
-    /// The policy of a [`crate::Trainer::checkpoint`]; sampled actions follow `seed`.
-    pub fn from_checkpoint(bytes: &[u8], seed: u64) -> Result<Agent, TrainError> {
-        let Parts { sections } = decode(bytes)?;
-        let [config, _, weights, _] = sections;
-        let config = read_config(&config)?;
-        config.validate()?;
+    /// The policy of a policy file or a checkpoint ([`crate::read_policy`]); sampled actions
+    /// follow `seed`.
+    pub fn from_bytes(bytes: &[u8], seed: u64) -> Result<Agent, TrainError> {
+        let PolicyParts {
+            config,
+            about,
+            weights,
+        } = read_policy(bytes)?;
         let device = Device::flex();
         let model = config.policy_config()?.init(&device)?;
         let model = load_weights(model, weights, &config)?;
         Ok(Agent {
             space: TaskSpace::new(&config)?,
             config,
+            about,
             model,
             device,
             rng: ChaCha8Rng::seed_from_u64(seed),
             greedy: false,
             states: Vec::new(),
         })
+    }
+
+    /// Where the policy comes from and how it did.
+    pub fn about(&self) -> &PolicyAbout {
+        &self.about
     }
 
     /// The configuration the policy was trained with.

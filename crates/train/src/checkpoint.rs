@@ -1,12 +1,7 @@
 //! Checkpoints: a versioned container for resuming a run or evaluating its policy.
 //!
 //! ```text
-//! offset  size  field
-//! 0       8     magic  b"SIAMSCKP"
-//! 8       4     format version (u32 LE), CHECKPOINT_VERSION
-//! 12      8     payload length (u64 LE)
-//! 20      8     FNV-1a 64 checksum of the payload (u64 LE)
-//! 28      …     payload: sections, each a 4-byte tag, a u64 LE length and the bytes:
+//! the container of crate::container, magic b"SIAMSCKP", version CHECKPOINT_VERSION:
 //!               CONF  the TrainConfig as JSON
 //!               STAT  counters, curriculum state and the RNG position as JSON
 //!               MODL  the model's weights: burn's ModuleRecord (burnpack bytes)
@@ -38,6 +33,7 @@ use burn::tensor::{Bytes, Device, Tensor, TensorData, Transaction};
 use siams_policy::ActorCritic;
 
 use crate::adam::Adam;
+use crate::container::{self, Format};
 use crate::rollout::floats_of;
 
 use crate::trainer::{RngState, TrainerState};
@@ -47,8 +43,15 @@ use crate::{TrainConfig, TrainError, Trainer};
 pub const CHECKPOINT_MAGIC: &[u8; 8] = b"SIAMSCKP";
 /// The container format this build writes and reads.
 pub const CHECKPOINT_VERSION: u32 = 3;
-const HEADER_LEN: usize = 28;
-const SECTIONS: [&[u8; 4]; 4] = [b"CONF", b"STAT", b"MODL", b"OPTM"];
+
+/// A checkpoint's container: four sections, [`CHECKPOINT_VERSION`].
+pub(crate) const CHECKPOINT: Format = Format {
+    name: "checkpoint",
+    magic: CHECKPOINT_MAGIC,
+    version: CHECKPOINT_VERSION,
+    tags: &[b"CONF", b"STAT", b"MODL", b"OPTM"],
+    retired_because,
+};
 
 /// Why an older format version can no longer be read.
 fn retired_because(version: u32) -> &'static str {
@@ -62,119 +65,19 @@ fn retired_because(version: u32) -> &'static str {
     }
 }
 
-/// FNV-1a, 64 bits.
-fn checksum(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
-/// The four sections' bytes, in [`SECTIONS`] order.
+/// The four sections' bytes, in [`CHECKPOINT`]'s order.
 pub(crate) struct Parts {
     pub sections: [Vec<u8>; 4],
 }
 
 pub(crate) fn encode(parts: &Parts) -> Vec<u8> {
-    let mut payload = Vec::new();
-    for (tag, data) in SECTIONS.iter().zip(&parts.sections) {
-        payload.extend_from_slice(*tag);
-        payload.extend_from_slice(&(data.len() as u64).to_le_bytes());
-        payload.extend_from_slice(data);
-    }
-    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
-    out.extend_from_slice(CHECKPOINT_MAGIC);
-    out.extend_from_slice(&CHECKPOINT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&checksum(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    out
-}
-
-fn u64_at(bytes: &[u8], at: usize) -> u64 {
-    let mut b = [0u8; 8];
-    b.copy_from_slice(&bytes[at..at + 8]);
-    u64::from_le_bytes(b)
+    container::encode(&CHECKPOINT, &parts.sections)
 }
 
 pub(crate) fn decode(bytes: &[u8]) -> Result<Parts, TrainError> {
-    if bytes.len() < CHECKPOINT_MAGIC.len() || &bytes[..8] != CHECKPOINT_MAGIC {
-        return Err(TrainError::NotACheckpoint);
-    }
-    if bytes.len() < HEADER_LEN {
-        return Err(TrainError::Truncated {
-            expected: HEADER_LEN as u64,
-            got: bytes.len() as u64,
-        });
-    }
-    let mut v = [0u8; 4];
-    v.copy_from_slice(&bytes[8..12]);
-    let version = u32::from_le_bytes(v);
-    if version != CHECKPOINT_VERSION {
-        return Err(TrainError::UnsupportedVersion {
-            found: version,
-            supported: CHECKPOINT_VERSION,
-            reason: retired_because(version),
-        });
-    }
-    let len = u64_at(bytes, 12);
-    let have = (bytes.len() - HEADER_LEN) as u64;
-    if have < len {
-        return Err(TrainError::Truncated {
-            expected: HEADER_LEN as u64 + len,
-            got: bytes.len() as u64,
-        });
-    }
-    if have > len {
-        return Err(TrainError::Corrupted(format!(
-            "{} bytes follow the end of the checkpoint",
-            have - len
-        )));
-    }
-    let payload = &bytes[HEADER_LEN..];
-    if checksum(payload) != u64_at(bytes, 20) {
-        return Err(TrainError::Corrupted(
-            "the checksum does not match: the file was altered after it was written".into(),
-        ));
-    }
-    let mut sections: [Vec<u8>; 4] = Default::default();
-    let mut at = 0usize;
-    for (k, tag) in SECTIONS.iter().enumerate() {
-        if payload.len() < at + 12 {
-            return Err(TrainError::Corrupted(format!(
-                "section `{}` is missing",
-                String::from_utf8_lossy(*tag)
-            )));
-        }
-        if &payload[at..at + 4] != *tag {
-            return Err(TrainError::Corrupted(format!(
-                "expected section `{}`, found `{}`",
-                String::from_utf8_lossy(*tag),
-                String::from_utf8_lossy(&payload[at..at + 4])
-            )));
-        }
-        let n = u64_at(payload, at + 4);
-        at += 12;
-        let end = usize::try_from(n)
-            .ok()
-            .and_then(|n| at.checked_add(n))
-            .filter(|&end| end <= payload.len())
-            .ok_or_else(|| {
-                TrainError::Corrupted(format!(
-                    "section `{}` runs past the end",
-                    String::from_utf8_lossy(*tag)
-                ))
-            })?;
-        sections[k] = payload[at..end].to_vec();
-        at = end;
-    }
-    if at != payload.len() {
-        return Err(TrainError::Corrupted(
-            "unexpected bytes after the last section".into(),
-        ));
-    }
+    let sections = container::decode(&CHECKPOINT, bytes)?
+        .try_into()
+        .map_err(|_| TrainError::Corrupted("a checkpoint has four sections".into()))?;
     Ok(Parts { sections })
 }
 
@@ -245,6 +148,15 @@ impl Trainer {
         trainer.curriculum = state.curriculum;
         trainer.rng = state.rng.restore();
         trainer.reseed_envs()?;
+        Ok(trainer)
+    }
+
+    /// A trainer holding the policy of a policy file or a checkpoint ([`crate::read_policy`])
+    /// with a fresh optimizer and no counters: what evaluations run (`siams eval`).
+    pub fn from_policy(bytes: &[u8]) -> Result<Trainer, TrainError> {
+        let parts = crate::read_policy(bytes)?;
+        let mut trainer = Trainer::build(parts.config, 0, Device::flex())?;
+        trainer.model = load_weights(trainer.model.clone(), parts.weights, &trainer.config)?;
         Ok(trainer)
     }
 

@@ -30,15 +30,31 @@ pub enum TrainError {
     /// Reading tensor data back from the device failed.
     #[error("reading tensor data from the device failed: {0}")]
     Device(String),
-    /// The bytes are not a siams checkpoint at all (wrong magic bytes).
-    #[error("not a siams checkpoint: the file does not start with the magic bytes `SIAMSCKP`")]
-    NotACheckpoint,
-    /// A checkpoint written by a format version this build cannot read.
+    /// The bytes are not a siams file of the kind expected at all (wrong magic bytes).
     #[error(
-        "checkpoint format version {found} is not supported (this build reads version \
+        "not a siams {name}: the file does not start with the magic bytes `{}`",
+        String::from_utf8_lossy(*magic)
+    )]
+    NotA {
+        /// The kind of file expected ("checkpoint", "policy file").
+        name: &'static str,
+        /// Its magic bytes.
+        magic: &'static [u8; 8],
+    },
+    /// Bytes that are neither a checkpoint nor a policy file, where either would do.
+    #[error(
+        "not a siams checkpoint or policy file: the file starts with neither `SIAMSCKP` nor \
+         `SIAMSPOL`"
+    )]
+    NotAPolicy,
+    /// A checkpoint or policy file written by a format version this build cannot read.
+    #[error(
+        "{name} format version {found} is not supported (this build reads version \
          {supported}){reason}; retrain or convert it with the siams version that wrote it"
     )]
     UnsupportedVersion {
+        /// The kind of file ("checkpoint", "policy file").
+        name: &'static str,
         /// The version the file declares.
         found: u32,
         /// The version this build reads.

@@ -72,11 +72,13 @@ mod block;
 pub mod checkpoint;
 pub mod clip;
 mod config;
+mod container;
 pub mod curriculum;
 mod error;
 mod eval;
 pub mod gae;
 pub mod loss;
+pub mod policy;
 mod rollout;
 mod trainer;
 
@@ -95,7 +97,12 @@ pub use config::{
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use error::TrainError;
 pub use eval::{EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, TaskEval, evaluate};
+pub use policy::{
+    EvalSummary, POLICY_MAGIC, POLICY_VERSION, PolicyAbout, PolicyParts, read_policy,
+};
 pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics};
 
+#[cfg(test)]
+mod policy_tests;
 #[cfg(test)]
 mod tests;

@@ -141,11 +141,12 @@ fn bad_checkpoints_say_what_is_wrong() {
     let good = t.checkpoint_blocking().unwrap();
     let err = |bytes: &[u8]| Trainer::from_checkpoint(bytes).err().expect("an error");
 
-    assert_eq!(
-        err(b"PK\x03\x04 not a checkpoint"),
-        TrainError::NotACheckpoint
-    );
-    assert_eq!(err(b""), TrainError::NotACheckpoint);
+    let not_a = TrainError::NotA {
+        name: "checkpoint",
+        magic: CHECKPOINT_MAGIC,
+    };
+    assert_eq!(err(b"PK\x03\x04 not a checkpoint"), not_a);
+    assert_eq!(err(b""), not_a);
     assert!(matches!(err(&good[..20]), TrainError::Truncated { .. }));
     let cut = err(&good[..good.len() - 7]);
     assert!(matches!(cut, TrainError::Truncated { expected, got } if expected == got + 7));
@@ -156,6 +157,7 @@ fn bad_checkpoints_say_what_is_wrong() {
     assert_eq!(
         e,
         TrainError::UnsupportedVersion {
+            name: "checkpoint",
             found: 7,
             supported: CHECKPOINT_VERSION,
             reason: "",
@@ -353,7 +355,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_state_policy_and_refuses_other_worlds()
     let mut t = Trainer::new(tiny(Method::Siams)).unwrap();
     t.step_blocking().unwrap();
     let bytes = t.checkpoint_blocking().unwrap();
-    let mut agent = Agent::from_checkpoint(&bytes, 3).unwrap();
+    let mut agent = Agent::from_bytes(&bytes, 3).unwrap();
     assert_eq!(agent.config(), t.config());
 
     // The page's world view renders pixels; the state policy still reads the state.
@@ -373,7 +375,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_state_policy_and_refuses_other_worlds()
     }
     assert!(!actions.is_empty());
     // Sampled actions follow the agent's seed.
-    let mut again = Agent::from_checkpoint(&bytes, 3).unwrap();
+    let mut again = Agent::from_bytes(&bytes, 3).unwrap();
     let mut env2 = siams_env::TaskEnv::new(Scenario::Nav1, ObsMode::Pixels).unwrap();
     env2.set_formula("F reach_redbox").unwrap();
     siams_env::Env::reset(&mut env2, 1);
@@ -385,7 +387,7 @@ fn an_agent_acts_in_a_pixel_world_with_a_state_policy_and_refuses_other_worlds()
     let mut arm = siams_env::TaskEnv::new(Scenario::Arm, ObsMode::Pixels).unwrap();
     let err = now_or_never(agent.act(&mut arm)).unwrap().unwrap_err();
     assert!(err.to_string().contains("nav scenario nav1"), "{err}");
-    assert!(Agent::from_checkpoint(&bytes[..100], 0).is_err());
+    assert!(Agent::from_bytes(&bytes[..100], 0).is_err());
 }
 
 /// Regression: `ppo.lr` 1e6 turned every loss NaN (logged as null) and the run ended "well"

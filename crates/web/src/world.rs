@@ -282,7 +282,7 @@ impl WorldSession {
     /// `seed`). A checkpoint that does not read, or whose policy was trained on another world
     /// or scenario, is an error, and the previous policy stays.
     pub fn set_policy(&mut self, checkpoint: &[u8], seed: u64) -> Result<PolicyInfo, String> {
-        let agent = Agent::from_checkpoint(checkpoint, seed).map_err(|e| e.to_string())?;
+        let agent = Agent::from_bytes(checkpoint, seed).map_err(|e| e.to_string())?;
         agent.check(&self.env).map_err(|e| e.to_string())?;
         let c = agent.config();
         let info = PolicyInfo {
