@@ -1,9 +1,11 @@
 // The world view: the navigation room or the arm task of crates/env, played by keyboard, with
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
-// takes each policy of the training panel (`siams-policy` events) to drive the agent, and
-// announces a change of scenario as `siams-scenario`.
+// drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
+// — or with the training panel's latest (`siams-policy` events), and announces a change of
+// scenario as `siams-scenario`.
 
+import { describePolicy, shippedPolicy } from './agents.js';
 import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
@@ -46,8 +48,11 @@ export function startWorld(api) {
   let drag = null; // {proposition, rim} while a disc is being dragged
   let arm = null; // the 3D view, once attached
   let armPending = null;
-  let policyBytes = null; // the latest checkpoint from the training panel
-  let policyInfo = null; // what the view's policy is ({method, obs, scenario}), if it fits
+  let panelBytes = null; // the latest checkpoint from the training panel
+  let panelSeen = false; // whether the panel has sent a policy yet (the first one takes over)
+  let policyInfo = null; // what the view's policy is ({method, obs, scenario, …}), if it fits
+  let autoplayed = false; // whether the shipped agent has been set running on arrival
+  let attaching = null; // the scenario whose shipped agent was last asked for
   let policyTimer = null; // the Run-policy loop, while running
   let seed = 1; // the episode seed in force (the seed field's last valid value)
 
@@ -326,18 +331,60 @@ export function startWorld(api) {
 
   // ---- the policy ------------------------------------------------------------------------
 
-  /** Gives the current view the latest policy; shows what it is, or why it does not fit. */
+  /** The policy source the select shows: `shipped` or `panel`. */
+  const policySource = () => $('world-policy-source').value;
+
+  function showPolicy(label, about = '') {
+    $('world-policy').textContent = label;
+    $('world-policy-about').textContent = about;
+  }
+
+  /** Gives the current view the chosen source's policy; shows what it is, or why not. */
   function attachPolicy() {
-    if (!policyBytes) return;
-    const result = world.set_policy(policyBytes, seed);
+    if (policySource() === 'panel') {
+      if (panelBytes) usePolicy(panelBytes, 'from the training panel');
+      else noPolicy('none from the panel yet: train one below, or load a checkpoint');
+      return;
+    }
+    const scenario = state.scenario;
+    attaching = scenario;
+    noPolicy('loading the shipped agent…');
+    shippedPolicy(scenario).then(
+      (bytes) => guard(() => {
+        // The scenario or the source may have changed while the file came.
+        if (policySource() !== 'shipped' || state.scenario !== scenario) return;
+        if (!bytes) {
+          noPolicy(`no agent is shipped for ${scenario}: train one below`);
+          return;
+        }
+        usePolicy(bytes, 'shipped');
+        if (policyInfo && !autoplayed && window.siamsAutoplay !== false) {
+          autoplayed = true;
+          runPolicy();
+        }
+      }),
+      (err) => guard(() => noPolicy(`the shipped agent did not load: ${err.message}`)),
+    );
+  }
+
+  function usePolicy(bytes, origin) {
+    const result = world.set_policy(bytes, seed);
     policyInfo = result.ok ? result : null;
-    const label = $('world-policy');
-    label.textContent = result.ok
-      ? `${result.method} on ${result.obs}, trained on ${result.scenario}`
-      : `does not fit this world: ${result.error.message}`;
+    if (result.ok) {
+      const { label, about } = describePolicy(result, origin);
+      showPolicy(label, about);
+    } else {
+      showPolicy(`does not fit this world: ${result.error.message}`);
+    }
     world.set_policy_greedy($('world-policy-greedy').checked);
     if (!policyInfo) stopPolicy();
     renderPolicyButtons();
+  }
+
+  function noPolicy(label) {
+    policyInfo = null;
+    showPolicy(label);
+    stopPolicy();
   }
 
   function renderPolicyButtons() {
@@ -474,6 +521,8 @@ export function startWorld(api) {
     if (event.target instanceof HTMLInputElement || event.target instanceof HTMLSelectElement) return;
     if (event.altKey || event.ctrlKey || event.metaKey || !world.handles_key(event.key)) return;
     event.preventDefault();
+    // Driving by hand takes the agent over from the policy.
+    stopPolicy();
     apply(world.key(event.key));
   }));
 
@@ -490,9 +539,13 @@ export function startWorld(api) {
   }));
   addEventListener('siams-formula', (event) => guard(() => setTask(event.detail)));
   addEventListener('siams-policy', (event) => guard(() => {
-    policyBytes = event.detail;
-    attachPolicy();
+    panelBytes = event.detail;
+    // The panel's first policy takes over the agent; afterwards the select decides.
+    if (!panelSeen) $('world-policy-source').value = 'panel';
+    panelSeen = true;
+    if (policySource() === 'panel') attachPolicy();
   }));
+  $('world-policy-source').addEventListener('change', () => guard(attachPolicy));
   $('world-policy-run').addEventListener('click', () => guard(runPolicy));
   $('world-policy-step').addEventListener('click', () => guard(policyStep));
   $('world-policy-greedy').addEventListener('change', (event) => guard(() => {
@@ -513,6 +566,11 @@ export function startWorld(api) {
   seedInput.value = String(seed);
   state = world.reset(seed).state;
   render();
+  // After the playground's first formula has picked the scenario (app.js sets it right after
+  // this returns), so only the agent of the scenario shown is fetched.
+  setTimeout(() => guard(() => {
+    if (attaching !== state.scenario) attachPolicy();
+  }), 0);
 }
 
 function roundTo(x, digits) {

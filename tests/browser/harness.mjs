@@ -45,13 +45,16 @@ export async function launch({ webgpu = false } = {}) {
  * Opens a new page at `url` and waits until the page reports `window.siamsReady === true`.
  *
  * @param {import('playwright-core').Browser} browser from `launch()`.
- * @param {{ hash?: string }} [options] `hash`: what follows the page's address (`#f=…`).
+ * @param {{ hash?: string, autoplay?: boolean }} [options] `hash`: what follows the page's
+ *   address (`#f=…`); `autoplay`: let the shipped agent start driving on arrival, as it does for
+ *   a person (off by default, so a test's steps are its own: `window.siamsAutoplay = false`).
  * @returns {Promise<{ page: import('playwright-core').Page, errors: string[] }>} `errors` collects
  *   console messages of type 'error' and uncaught page errors, from before navigation on; a test
  *   usually ends with `assert.deepEqual(errors, [])`.
  */
-export async function openPage(browser, { hash = '' } = {}) {
+export async function openPage(browser, { hash = '', autoplay = false } = {}) {
   const page = await browser.newPage();
+  if (!autoplay) await page.addInitScript(() => { window.siamsAutoplay = false; });
   const errors = [];
   page.on('console', (msg) => {
     if (msg.type() !== 'error') return;

@@ -172,7 +172,8 @@ test('a checkpoint cut short or of another scenario gets a message; the page goe
 
   // A task of the arm's shows the arm: the policy fits, and it acts.
   await setTask(page, 'F read_meter');
-  await label.filter({ hasText: 'trained on arm' }).waitFor({ timeout: SHOW_MS });
+  await label.filter({ hasText: 'siams on state, from the training panel' }).waitFor({ timeout: SHOW_MS });
+  assert.match(await page.getByTestId('world-policy-about').textContent(), /^Trained on: arm, seed 1, /);
   await page.getByTestId('world-policy-step').click();
   await page.waitForFunction(() => window.siamsWorld.state().steps >= 1, null, { timeout: SHOW_MS });
   await workers(page, 1);

@@ -307,8 +307,8 @@ impl WorldView {
         self.session.camera_rgba().to_vec()
     }
 
-    /// Loads a training checkpoint's policy to drive the agent: `{ok: true, method, obs,
-    /// scenario}` or `{ok: false, error}` (the previous policy stays).
+    /// Loads the policy of a checkpoint or policy file to drive the agent: `{ok: true, method,
+    /// obs, scenario, seed, about}` or `{ok: false, error}` (the previous policy stays).
     pub fn set_policy(&mut self, checkpoint: &[u8], seed: u32) -> JsValue {
         result_js(self.session.set_policy(checkpoint, u64::from(seed)))
     }

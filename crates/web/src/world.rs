@@ -21,7 +21,7 @@ use siams_ltl::Status;
 use siams_policy::Method;
 use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
-use siams_train::{Agent, now_or_never};
+use siams_train::{Agent, PolicyAbout, now_or_never};
 
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
 pub const RIM_GRAB: f32 = 0.2;
@@ -147,6 +147,10 @@ pub struct PolicyInfo {
     pub obs: ObsMode,
     /// The curriculum scenario it was trained on.
     pub scenario: Scenario,
+    /// The run's seed.
+    pub seed: u64,
+    /// Where it comes from and how it did (evaluations only in a policy file).
+    pub about: PolicyAbout,
 }
 
 /// The result of one key press or step.
@@ -278,8 +282,8 @@ impl WorldSession {
         self.step(action)
     }
 
-    /// Loads the policy of a training checkpoint to drive the agent (sampled actions follow
-    /// `seed`). A checkpoint that does not read, or whose policy was trained on another world
+    /// Loads the policy of a checkpoint or policy file to drive the agent (sampled actions
+    /// follow `seed`). A file that does not read, or whose policy was trained on another world
     /// or scenario, is an error, and the previous policy stays.
     pub fn set_policy(&mut self, checkpoint: &[u8], seed: u64) -> Result<PolicyInfo, String> {
         let agent = Agent::from_bytes(checkpoint, seed).map_err(|e| e.to_string())?;
@@ -289,6 +293,8 @@ impl WorldSession {
             method: c.method,
             obs: c.obs,
             scenario: c.scenario,
+            seed: c.seed,
+            about: agent.about().clone(),
         };
         let greedy = self.agent.as_ref().is_some_and(Agent::greedy);
         self.agent = Some(agent);

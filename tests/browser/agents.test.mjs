@@ -1,0 +1,89 @@
+// Playwright tests of the shipped agents (web/policies/, web/agents.js): on arrival the world
+// view runs the scenario's shipped policy and says what it is; with the nav1 agent, moving the
+// left letter's detectable area moves where the agent goes — the paper's point, in the page.
+
+import assert from 'node:assert/strict';
+import { after, before, test } from 'node:test';
+
+import { SHOW_MS, dragArea, launch, openPage, setTask } from './harness.mjs';
+
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+const worldState = (page) => page.evaluate(() => window.siamsWorld.state());
+
+/** The floor point at (d, θ) from the area's anchor (θ in degrees, from its direction). */
+function areaPoint(area, d, thetaDeg) {
+  const [ax, ay] = area.anchor;
+  const [ux, uy] = area.anchor_direction;
+  const t = (thetaDeg * Math.PI) / 180;
+  const [c, s] = [Math.cos(t), Math.sin(t)];
+  return [ax + d * (c * ux - s * uy), ay + d * (s * ux + c * uy)];
+}
+
+/** Steps the policy from a reset until the episode ends (synchronously in the page). */
+function runEpisode(page) {
+  return page.evaluate(() => {
+    document.querySelector('[data-testid="world-reset"]').click();
+    const step = document.querySelector('[data-testid="world-policy-step"]');
+    const max = window.siamsWorld.state().max_steps;
+    for (let i = 0; i < max && !window.siamsWorld.state().done; i += 1) step.click();
+    return window.siamsWorld.state();
+  });
+}
+
+/** Wraps an angle difference in degrees into [-180, 180]. */
+const wrapDeg = (a) => ((((a + 180) % 360) + 360) % 360) - 180;
+
+test('on arrival the shipped agent drives the world and says what it is', async () => {
+  const { page, errors } = await openPage(browser, {
+    autoplay: true,
+    hash: `#f=${encodeURIComponent('F check_letter_left')}`,
+  });
+  const label = page.getByTestId('world-policy');
+  await label.filter({ hasText: 'siams on state, shipped' }).waitFor({ timeout: 30_000 });
+  const about = await page.getByTestId('world-policy-about').textContent();
+  assert.match(about, /^Trained on: nav1, seed 1, 2\.0 M steps, curriculum level 4 of 4 \(passed\)/);
+  assert.match(about, /Success on fresh specs: 0\.9\d over 64 tasks × 100 episodes; inside the held-out region: 0\.9\d/);
+  await page.waitForFunction(() => window.siamsWorld.policyRunning() && window.siamsWorld.state().steps >= 3, null, { timeout: SHOW_MS });
+  assert.equal(await page.getByTestId('world-policy-source').inputValue(), 'shipped');
+
+  // Driving by hand takes over.
+  await page.getByTestId('world-map').focus();
+  await page.keyboard.press('ArrowLeft');
+  assert.equal(await page.evaluate(() => window.siamsWorld.policyRunning()), false);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the nav1 agent goes wherever the left letter\'s area is dragged, and faces the letter', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_left');
+  await page.getByTestId('world-policy').filter({ hasText: 'shipped' }).waitFor({ timeout: 30_000 });
+  await page.getByTestId('world-policy-greedy').check();
+
+  // Two places in the training ranges and outside the held-out θ ∈ [20°, 40°].
+  for (const [d, theta] of [[3, -45], [2, 60]]) {
+    const before = (await worldState(page)).areas.find((a) => a.proposition === 'check_letter_left');
+    await dragArea(page, 'check_letter_left', areaPoint(before, d, theta));
+    const area = (await worldState(page)).areas.find((a) => a.proposition === 'check_letter_left');
+    assert.ok(Math.abs(area.spec.d - d) < 0.15 && Math.abs(area.spec.theta_deg - theta) < 3, JSON.stringify(area.spec));
+
+    const end = await runEpisode(page);
+    assert.equal(end.status, 'true', `d ${d}, θ ${theta}: ${end.status} after ${end.steps} steps`);
+    const [x, y] = end.agent;
+    const dist = Math.hypot(x - area.centre[0], y - area.centre[1]);
+    assert.ok(dist <= area.radius, `the agent ends ${dist.toFixed(2)} m from the disc's centre (radius ${area.radius})`);
+    const off = wrapDeg(end.heading_deg - area.heading_deg);
+    assert.ok(Math.abs(off) <= 20, `the agent faces ${off.toFixed(1)}° off the letter`);
+  }
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -1,0 +1,56 @@
+// The shipped agents: one policy file per scenario in web/policies/ (trained natively; its
+// README says how), listed in web/policies/index.json and fetched when a scenario is first
+// shown — never before the page is ready. And the words that say what a policy is.
+
+/** The list of shipped policy files: `{"policies": {SCENARIO: {"file": NAME}}}`. */
+const INDEX = new URL('./policies/index.json', import.meta.url);
+
+let index = null; // the list, once asked for (a Promise)
+const files = new Map(); // scenario → Promise of the policy file's bytes, or of null
+
+/**
+ * The shipped policy file of `scenario`, or null when none is shipped. A file that fails to
+ * arrive is an error (and is asked for again next time).
+ *
+ * @returns {Promise<Uint8Array | null>}
+ */
+export function shippedPolicy(scenario) {
+  index ??= fetch(INDEX).then((r) => {
+    if (!r.ok) throw new Error(`the list of shipped agents did not load (HTTP ${r.status})`);
+    return r.json();
+  });
+  if (!files.has(scenario)) {
+    const bytes = index.then(async (list) => {
+      const entry = list.policies?.[scenario];
+      if (!entry) return null;
+      const r = await fetch(new URL(`./policies/${entry.file}`, import.meta.url));
+      if (!r.ok) throw new Error(`${entry.file} did not load (HTTP ${r.status})`);
+      return new Uint8Array(await r.arrayBuffer());
+    });
+    bytes.catch(() => files.delete(scenario));
+    files.set(scenario, bytes);
+  }
+  return files.get(scenario);
+}
+
+const steps = (n) => (n >= 1e6 ? `${(n / 1e6).toFixed(1)} M` : n.toLocaleString('en'));
+
+/**
+ * What a policy is, in words: `{label, about}` for the world view's policy line and the
+ * "trained on" line below it.
+ *
+ * @param {{method: string, obs: string, scenario: string, seed: number, about: object}} info
+ *   the world's `set_policy` result.
+ * @param {string} origin where it comes from ("shipped", "from the training panel").
+ */
+export function describePolicy(info, origin) {
+  const a = info.about;
+  const label = `${info.method} on ${info.obs}, ${origin}`;
+  const trained = `Trained on: ${info.scenario}, seed ${info.seed}, ${steps(a.env_steps)} steps, `
+    + `curriculum level ${a.level} of ${a.max_level}${a.completed ? ' (passed)' : ''}`;
+  const rate = (s) => `${s.mean_success.toFixed(2)} over ${s.tasks} tasks × ${s.episodes_per_task} episodes`;
+  const success = a.fresh
+    ? `. Success on fresh specs: ${rate(a.fresh)}${a.holdout ? `; inside the held-out region: ${rate(a.holdout)}` : ''}.`
+    : '. Not evaluated yet: the panel\'s tests are its only measure.';
+  return { label, about: trained + success };
+}
