@@ -1,8 +1,11 @@
 // The LTL playground: binds the page's controls to the wasm API of crates/web (`analyze`,
 // `Playground`), which Trunk publishes as `window.wasmBindings`. Each valid formula is also
 // announced as a `siams-formula` event, which the world view (world.js) takes as its task; the
-// training panel (train.js) runs in a worker and announces each policy as `siams-policy`.
+// world announces where its formula stands as `siams-world` events, which the automaton
+// (automaton.js) highlights; the training panel (train.js) runs in a worker and announces each
+// policy as `siams-policy`.
 
+import { drawAutomaton } from './automaton.js';
 import { guard } from './guard.js';
 import { renderTree } from './tree.js';
 import { startTraining } from './train.js';
@@ -72,6 +75,8 @@ function start(api) {
   const playground = new api.Playground();
   let progressed = null; // the canonical text of the playground's formula
   let timer = 0;
+  let automaton = drawAutomaton($('automaton'), null); // the drawn automaton of `progressed`
+  let worldFormula = null; // the world's formula now (its `siams-world` events)
 
   for (const [label, formula] of PRESETS) {
     const option = document.createElement('option');
@@ -138,6 +143,7 @@ function start(api) {
       const set = guard(() => playground.set_formula(source));
       if (set && set.ok) {
         progressed = set.canonical;
+        renderAutomaton();
         renderProgress();
         dispatchEvent(new CustomEvent('siams-formula', { detail: source }));
       }
@@ -168,9 +174,24 @@ function start(api) {
     renderNow();
   }
 
+  function renderAutomaton() {
+    const view = guard(() => playground.automaton());
+    automaton = drawAutomaton($('automaton'), view);
+    const note = $('automaton-note');
+    note.textContent = view?.note ?? '';
+    note.hidden = !view?.note;
+  }
+
+  /** Marks the playground's current state and the world's in the automaton. */
+  function highlightAutomaton() {
+    const now = guard(() => playground.current());
+    automaton.highlight({ playground: now?.ok ? now.formula : null, world: worldFormula });
+  }
+
   function renderNow() {
     const now = guard(() => playground.current());
     if (!now || !now.ok) return;
+    highlightAutomaton();
     text('progress-formula', now.formula);
     const status = $('progress-status');
     status.textContent = STATUS_TEXT[now.status] ?? now.status;
@@ -231,6 +252,11 @@ function start(api) {
     renderNow();
   }));
 
+  addEventListener('siams-world', (event) => guard(() => {
+    if (event.detail.formula === worldFormula) return;
+    worldFormula = event.detail.formula;
+    highlightAutomaton();
+  }));
   guard(() => startWorld(api));
   guard(startTraining);
   const link = formulaFromLink(location.hash);

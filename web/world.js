@@ -307,6 +307,7 @@ export function startWorld(api) {
   }
 
   function render() {
+    dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
     drawMap();
     drawCamera();
     renderStatus();

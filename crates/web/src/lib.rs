@@ -30,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod automaton;
 pub mod playground;
 pub mod train;
 pub mod view3d;
@@ -169,6 +170,13 @@ impl Playground {
     /// The steps so far: a list of `{step, true_props, formula, status}`.
     pub fn history(&self) -> JsValue {
         to_js(&self.session.history())
+    }
+
+    /// The progression automaton of the formula as set: `{states: [{formula, status, column,
+    /// row}], edges: [{from, to, guard}], columns, rows, note}` (`note` says why nothing is
+    /// drawn), or `null` before a formula is set.
+    pub fn automaton(&mut self) -> JsValue {
+        to_js(&self.session.automaton())
     }
 
     /// The formula's propositions, in order of first appearance.

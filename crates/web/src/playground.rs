@@ -5,6 +5,7 @@ use serde::Serialize;
 use siams_ltl::{Formula, PropSet, Status, Store};
 
 use crate::analysis::{self, Analysis, Failure, Outcome};
+use crate::automaton::{AutomatonView, automaton_view};
 
 /// Where the playground's formula stands after a step.
 #[derive(Clone, PartialEq, Eq, Debug, Serialize)]
@@ -154,6 +155,13 @@ impl Session {
     /// The steps taken since the formula was set or reset.
     pub fn history(&self) -> &[HistoryEntry] {
         &self.history
+    }
+
+    /// The progression automaton of the formula as set, laid out for drawing (a note instead
+    /// when it is too big), or `None` before a formula is set.
+    pub fn automaton(&mut self) -> Option<AutomatonView> {
+        let start = self.start?;
+        Some(automaton_view(&mut self.store, start))
     }
 
     /// The formula's propositions, in order of first appearance in its text.

@@ -1,0 +1,86 @@
+// Playwright tests of the views that show an instruction at work (issue 11, part 2): the
+// progression automaton, with the playground's and the world's current states highlighted.
+
+import assert from 'node:assert/strict';
+import { after, before, test } from 'node:test';
+
+import { SHOW_MS, launch, openPage, setTask } from './harness.mjs';
+
+let browser;
+
+before(async () => {
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+});
+
+/** The automaton's states as `{formula, classes}`. */
+function states(page) {
+  return page.getByTestId('automaton-state').evaluateAll((gs) => gs.map((g) => ({
+    formula: g.dataset.formula,
+    classes: [...g.classList].filter((c) => c === 'now' || c === 'agent' || c.startsWith('state-')),
+  })));
+}
+
+/** The formula of the state marked `mark` ('now' or 'agent'), or null. */
+async function marked(page, mark) {
+  return (await states(page)).find((s) => s.classes.includes(mark))?.formula ?? null;
+}
+
+test('the automaton of F(a & F b) is drawn, and its current state follows the Step button', async () => {
+  const { page, errors } = await openPage(browser);
+  await page.getByTestId('formula-input').fill('F(a & F b)'); // no world's propositions: the world keeps its task
+  await page.getByTestId('canonical').filter({ hasText: /^F\(a & F b\)$/ }).waitFor({ timeout: SHOW_MS });
+  const drawn = await states(page);
+  assert.deepEqual(drawn.map((s) => s.formula), ['F(a & F b)', 'F b', 'true']);
+  assert.ok(drawn[0].classes.includes('state-start'));
+  assert.ok(drawn[2].classes.includes('state-true'));
+  const guards = await page.getByTestId('automaton-edge').locator('title').allTextContents();
+  assert.ok(guards.includes('a & !b') && guards.includes('a & b'), guards.join(' | '));
+  assert.equal(await marked(page, 'now'), 'F(a & F b)');
+
+  const step = async (props) => {
+    for (const p of props) await page.locator(`[data-testid="prop-toggle"][data-prop="${p}"]`).check();
+    await page.getByTestId('step').click();
+  };
+  await step(['a']);
+  await page.waitForFunction(() => document.querySelector('[data-testid="automaton-state"].now')?.dataset.formula === 'F b');
+  await step(['b']);
+  await page.waitForFunction(() => document.querySelector('[data-testid="automaton-state"].now')?.dataset.formula === 'true');
+  await page.getByTestId('reset').click();
+  assert.equal(await marked(page, 'now'), 'F(a & F b)');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the world\'s state moves through the automaton as the agent does', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F(reach_redbox & F check_letter_left)');
+  await page.waitForFunction(() => document.querySelector('[data-testid="automaton-state"].agent'));
+  assert.equal(await marked(page, 'agent'), 'F(reach_redbox & F check_letter_left)');
+  // The scripted autopilot walks to the next symbol: the red box, then the left letter.
+  await page.evaluate(() => {
+    const autopilot = document.querySelector('[data-testid="world-autopilot"]');
+    for (let i = 0; i < 400 && window.siamsWorld.state().formula !== 'F check_letter_left'; i += 1) autopilot.click();
+  });
+  await page.waitForFunction(() => document.querySelector('[data-testid="automaton-state"].agent')?.dataset.formula === 'F check_letter_left');
+  assert.equal(await marked(page, 'now'), 'F(reach_redbox & F check_letter_left)', 'the playground stays');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('an automaton too big to draw is a note, and the page goes on', async () => {
+  const { page, errors } = await openPage(browser);
+  const wide = Array.from({ length: 9 }, (_, i) => `F p${i}`).join(' & ');
+  await page.getByTestId('formula-input').fill(wide);
+  const note = page.getByTestId('automaton-note');
+  await note.filter({ hasText: '9 propositions' }).waitFor({ timeout: SHOW_MS });
+  assert.equal(await page.getByTestId('automaton-state').count(), 0);
+  await page.getByTestId('formula-input').fill('F a');
+  await page.getByTestId('automaton-state').first().waitFor({ timeout: SHOW_MS });
+  assert.equal(await note.isHidden(), true);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
