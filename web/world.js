@@ -7,6 +7,7 @@
 
 import { describePolicy, shippedPolicy } from './agents.js';
 import { readNumber } from './fields.js';
+import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
@@ -310,6 +311,9 @@ export function startWorld(api) {
     dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
     drawMap();
     drawCamera();
+    drawTrace($('world-trace'), state.trace);
+    const left = state.trace.rows_left_out;
+    $('world-trace-note').textContent = `${state.trace.steps} steps${state.trace.first_step ? `, the latest ${state.trace.steps - state.trace.first_step} shown` : ''}${left ? `; ${left} smaller subformula${left === 1 ? '' : 's'} left out` : ''}.`;
     renderStatus();
     renderSpecs();
     if (arm) guard(() => arm.redraw());

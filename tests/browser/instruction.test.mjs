@@ -1,5 +1,6 @@
 // Playwright tests of the views that show an instruction at work (issue 11, part 2): the
-// progression automaton, with the playground's and the world's current states highlighted.
+// progression automaton, with the playground's and the world's current states highlighted, and the
+// trace grid of the world's episode.
 
 import assert from 'node:assert/strict';
 import { after, before, test } from 'node:test';
@@ -81,6 +82,42 @@ test('an automaton too big to draw is a note, and the page goes on', async () =>
   await page.getByTestId('formula-input').fill('F a');
   await page.getByTestId('automaton-state').first().waitFor({ timeout: SHOW_MS });
   assert.equal(await note.isHidden(), true);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the trace grid shows each part of the task over the episode\'s steps', async () => {
+  const { page, errors } = await openPage(browser);
+  const task = '!check_letter_left U reach_redbox';
+  await setTask(page, task);
+  let trace = (await page.evaluate(() => window.siamsWorld.state())).trace;
+  assert.deepEqual(trace.rows, ['check_letter_left', 'reach_redbox', '!check_letter_left', task]);
+  assert.equal(trace.steps, 0);
+  // The autopilot walks to the red box: the task turns true from step 0 on, and each
+  // proposition's cell at a step says whether it held then.
+  const end = await page.evaluate(() => {
+    const autopilot = document.querySelector('[data-testid="world-autopilot"]');
+    for (let i = 0; i < 400 && !window.siamsWorld.state().done; i += 1) autopilot.click();
+    return window.siamsWorld.state();
+  });
+  trace = end.trace;
+  assert.equal(end.status, 'true');
+  assert.equal(trace.steps, end.steps);
+  const row = (text) => trace.cells[trace.rows.indexOf(text)];
+  assert.equal(row(task)[0], 'T');
+  assert.equal(row('reach_redbox').at(-1), end.symbols.includes('reach_redbox') ? 'T' : 'F');
+  assert.ok(!row('check_letter_left').includes('T'), 'the letter was avoided');
+  assert.match(await page.getByTestId('world-trace-note').textContent(), new RegExp(`^${end.steps} steps`));
+  const drawn = await page.getByTestId('world-trace').evaluate((c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    return seen.has(0x2b8a3e) && seen.has(0xc92a2a);
+  });
+  assert.ok(drawn, 'true and false cells are drawn');
+  // A reset starts an empty trace.
+  await page.getByTestId('world-reset').click();
+  assert.equal((await page.evaluate(() => window.siamsWorld.state())).trace.steps, 0);
   assert.deepEqual(errors, []);
   await page.close();
 });

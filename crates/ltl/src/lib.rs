@@ -44,6 +44,7 @@ pub mod print;
 pub mod progress;
 pub mod sample;
 pub mod semantics;
+pub mod timeline;
 
 pub use formula::{
     BinaryOp, Formula, MAX_PROPOSITIONS, NaryOp, Operator, Prop, PropSet, PropositionError,

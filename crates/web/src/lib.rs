@@ -32,6 +32,7 @@
 pub mod analysis;
 pub mod automaton;
 pub mod playground;
+pub mod trace;
 pub mod train;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]

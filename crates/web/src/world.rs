@@ -23,6 +23,8 @@ use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
 use siams_train::{Agent, PolicyAbout, now_or_never};
 
+use crate::trace::{EpisodeTrace, TraceView};
+
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
 pub const RIM_GRAB: f32 = 0.2;
 
@@ -66,6 +68,8 @@ pub struct WorldSession {
     rgba: Vec<u8>,
     /// The trained policy that drives the agent on request ([`WorldSession::policy_step`]).
     agent: Option<Agent>,
+    /// The episode's timing diagram.
+    trace: EpisodeTrace,
 }
 
 /// One proposition's detectable region, as the map draws it.
@@ -132,6 +136,8 @@ pub struct WorldState {
     pub landmarks: Vec<siams_env::Landmark>,
     /// Every proposition's detectable region.
     pub areas: Vec<AreaState>,
+    /// The episode's timing diagram (the task's subformulas over the latest steps).
+    pub trace: TraceView,
     /// The spec ranges in force.
     pub ranges: SpecRanges,
     /// Whether those are the paper's ranges.
@@ -168,6 +174,7 @@ impl WorldSession {
     pub fn new(scenario: &str) -> Result<Self, String> {
         let scenario: Scenario = scenario.parse().map_err(|e: EnvError| e.to_string())?;
         let env = TaskEnv::new(scenario, ObsMode::Pixels).map_err(|e| e.to_string())?;
+        let trace = EpisodeTrace::new(env.store(), env.task());
         let mut session = WorldSession {
             env,
             seed: 0,
@@ -175,6 +182,7 @@ impl WorldSession {
             last_reward: None,
             rgba: vec![255; (OBS_WIDTH * OBS_HEIGHT * 4) as usize],
             agent: None,
+            trace,
         };
         session.reset(0);
         Ok(session)
@@ -219,6 +227,7 @@ impl WorldSession {
         self.seed = seed;
         self.last_reward = None;
         self.env.reset(seed);
+        self.trace = EpisodeTrace::new(self.env.store(), self.env.task());
         self.state()
     }
 
@@ -254,6 +263,7 @@ impl WorldSession {
             other => other.to_string(),
         })?;
         self.last_reward = Some(step.reward);
+        self.trace.push(self.env.store(), &self.env.symbols());
         Ok(StepReport {
             action,
             state: self.state(),
@@ -503,6 +513,7 @@ impl WorldSession {
             bounds: [view.min.x, view.min.y, view.max.x, view.max.y],
             landmarks: world.landmarks(),
             areas,
+            trace: self.trace.view(),
             ranges: *env.ranges(),
             paper_ranges: self.paper_ranges,
         }
