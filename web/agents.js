@@ -48,7 +48,7 @@ export function describePolicy(info, origin) {
   const label = `${info.method} on ${info.obs}, ${origin}`;
   const trained = `Trained on: ${info.scenario}, seed ${info.seed}, ${steps(a.env_steps)} steps, `
     + `curriculum level ${a.level} of ${a.max_level}${a.completed ? ' (passed)' : ''}`;
-  const rate = (s) => `${s.mean_success.toFixed(2)} over ${s.tasks} tasks × ${s.episodes_per_task} episodes`;
+  const rate = (s) => `${s.mean_success.toFixed(3)} over ${s.tasks} tasks × ${s.episodes_per_task} episodes`;
   const success = a.fresh
     ? `. Success on fresh specs: ${rate(a.fresh)}${a.holdout ? `; inside the held-out region: ${rate(a.holdout)}` : ''}.`
     : '. Not evaluated yet: the panel\'s tests are its only measure.';

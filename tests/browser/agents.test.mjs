@@ -43,22 +43,25 @@ function runEpisode(page) {
 const wrapDeg = (a) => ((((a + 180) % 360) + 360) % 360) - 180;
 
 test('on arrival the shipped agent drives the world and says what it is', async () => {
-  const { page, errors } = await openPage(browser, {
-    autoplay: true,
-    hash: `#f=${encodeURIComponent('F check_letter_left')}`,
-  });
+  // The first preset is the arm's: its agent runs.
+  const { page, errors } = await openPage(browser, { autoplay: true });
   const label = page.getByTestId('world-policy');
   await label.filter({ hasText: 'siams on state, shipped' }).waitFor({ timeout: 30_000 });
-  const about = await page.getByTestId('world-policy-about').textContent();
-  assert.match(about, /^Trained on: nav1, seed 1, 2\.0 M steps, curriculum level 4 of 4 \(passed\)/);
-  assert.match(about, /Success on fresh specs: 0\.9\d over 64 tasks × 100 episodes; inside the held-out region: 0\.9\d/);
+  const about = page.getByTestId('world-policy-about');
+  assert.match(await about.textContent(), /^Trained on: arm, seed 1, 4\.0 M steps, curriculum level 2 of 2 \(passed\)/);
+  assert.match(await about.textContent(), /Success on fresh specs: 0\.9\d\d over 9 tasks × 100 episodes; inside the held-out region: 0\.9\d\d/);
   await page.waitForFunction(() => window.siamsWorld.policyRunning() && window.siamsWorld.state().steps >= 3, null, { timeout: SHOW_MS });
   assert.equal(await page.getByTestId('world-policy-source').inputValue(), 'shipped');
 
   // Driving by hand takes over.
   await page.getByTestId('world-map').focus();
-  await page.keyboard.press('ArrowLeft');
+  await page.keyboard.press('w');
   assert.equal(await page.evaluate(() => window.siamsWorld.policyRunning()), false);
+
+  // A room's task shows the room and its agent.
+  await setTask(page, 'F check_letter_left');
+  await about.filter({ hasText: /^Trained on: nav1, seed 1, 2\.0 M steps, curriculum level 4 of 4 \(passed\)\. Success on fresh specs: 0\.9\d\d over 64 tasks/ })
+    .waitFor({ timeout: 30_000 });
   assert.deepEqual(errors, []);
   await page.close();
 });
