@@ -24,6 +24,9 @@ const NUMBERS = {
   'train-total': [['total_steps'], true],
 };
 
+/** Form fields a run in progress still takes: its step budget, and how often it is drawn. */
+const CHANGEABLE = new Set(['train-total', 'train-draw-every']);
+
 /** Form fields that may stay empty: the trainer then uses the scenario's default. */
 const OPTIONAL = new Set(['train-entropy']);
 
@@ -95,8 +98,8 @@ export function startTraining() {
     $('train-reset').disabled = !have && !worker;
     $('train-save').disabled = !have;
     for (const el of document.querySelectorAll('#train-form select, #train-form input')) {
-      // A run's configuration is fixed; the step budget can be raised.
-      el.disabled = have && el.id !== 'train-total';
+      // A run's configuration is fixed; the step budget can be raised, the drawing changed.
+      el.disabled = have && !CHANGEABLE.has(el.id);
     }
   }
 
@@ -136,10 +139,21 @@ export function startTraining() {
       : '';
   }
 
-  function render() {
+  /**
+   * Whether message `m` brings the charts up to date: a run's start or pause, its last update,
+   * and every n-th update the select asks for. Other messages do not change what they show.
+   */
+  function chartsDue(m) {
+    if (m.type === 'ready' || m.type === 'paused') return true;
+    if (m.type !== 'update') return false;
+    const every = Number($('train-draw-every').value) || 1;
+    return m.done || m.metrics.update % every === 0;
+  }
+
+  function render(m = null) {
     renderButtons();
     renderFacts();
-    renderCharts();
+    if (!m || chartsDue(m)) renderCharts();
   }
 
   function download(bytes) {
@@ -214,7 +228,7 @@ export function startTraining() {
       default:
         break;
     }
-    render();
+    render(m);
   }
 
   /** A new worker; its messages go to `handler` until it is adopted. */

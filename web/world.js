@@ -22,6 +22,20 @@ const FIELDS = {
 /** The ranges object of `state.ranges` that holds `kind`'s fields. */
 const RANGE_KEY = { area: 'area', cone: 'cone', reach: 'reach' };
 
+/** The running policy's speeds: a step every `ms`, or (`null`) as many as a frame holds. */
+const POLICY_SPEEDS = {
+  slow: { ms: 500 },
+  normal: { ms: 100 },
+  fast: { ms: 20 },
+  max: { ms: null },
+};
+
+/** How often the running policy's loop looks at the clock (ms). */
+const TICK_MS = 16;
+
+/** How long one frame of the fastest speed steps before it draws (ms). */
+const FRAME_BUDGET_MS = 12;
+
 /** The largest episode seed the seed field takes (its `max`). */
 const MAX_SEED = 0xffffffff;
 
@@ -54,6 +68,7 @@ export function startWorld(api) {
   let policyInfo = null; // what the view's policy is ({method, obs, scenario, …}), if it fits
   let autoplayed = false; // whether the shipped agent has been set running on arrival
   let attaching = null; // the scenario whose shipped agent was last asked for
+  let lastPolicyStep = 0; // when the running policy last stepped (performance.now())
   let policyTimer = null; // the Run-policy loop, while running
   let seed = 1; // the episode seed in force (the seed field's last valid value)
 
@@ -413,22 +428,42 @@ export function startWorld(api) {
     renderPolicyButtons();
   }
 
-  /** Steps the policy every 100 ms (dragging an area meanwhile changes what it aims for). */
+  /**
+   * Runs the policy at the speed the select says (dragging an area meanwhile changes what it
+   * aims for): a step every `ms`, or at `max` as many steps as fit in a frame's budget with
+   * one drawing per frame. At an episode's end the outcome shows for a second, then a fresh
+   * episode starts.
+   */
   function runPolicy() {
     if (policyTimer !== null) {
       stopPolicy();
       return;
     }
     let endedAt = null;
-    policyTimer = setInterval(() => guard(() => {
+    const tick = () => guard(() => {
       if (state.done) {
-        // Show the outcome for a second before the next episode.
         endedAt ??= performance.now();
         if (performance.now() - endedAt < 1000) return;
         endedAt = null;
+        apply(world.reset(seed));
+        return;
       }
-      policyStep();
-    }), 100);
+      const speed = POLICY_SPEEDS[$('world-policy-speed').value] ?? POLICY_SPEEDS.normal;
+      if (speed.ms !== null && performance.now() - lastPolicyStep < speed.ms) return;
+      lastPolicyStep = performance.now();
+      if (speed.ms !== null) {
+        apply(world.policy_step());
+        return;
+      }
+      // As fast as possible: steps without drawing until the frame's budget is spent.
+      let last = null;
+      const until = performance.now() + FRAME_BUDGET_MS;
+      do {
+        last = world.policy_step();
+      } while (last.ok && !last.state.done && performance.now() < until);
+      apply(last);
+    });
+    policyTimer = setInterval(tick, TICK_MS);
     renderPolicyButtons();
   }
 

@@ -90,3 +90,23 @@ test('the nav1 agent goes wherever the left letter\'s area is dragged, and faces
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('the agent runs slowly, or as fast as it goes drawing once a frame', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_right');
+  await page.getByTestId('world-policy').filter({ hasText: 'shipped' }).waitFor({ timeout: 30_000 });
+  await page.getByTestId('world-policy-greedy').check();
+  const speed = page.getByTestId('world-policy-speed');
+  await speed.selectOption('slow');
+  await page.getByTestId('world-policy-run').click();
+  await page.waitForTimeout(1_200);
+  const slow = (await worldState(page)).steps;
+  assert.ok(slow >= 1 && slow <= 4, `${slow} steps in 1.2 s at 2 steps/s`);
+  // The same episode finishes within a second at full speed (about 20 steps).
+  await speed.selectOption('max');
+  await page.waitForFunction(() => window.siamsWorld.state().done, null, { timeout: 1_000 });
+  assert.equal((await worldState(page)).status, 'true');
+  await page.getByTestId('world-policy-run').click();
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -127,3 +127,26 @@ test('WebGPU: with an adapter the worker trains on burn\'s WebGPU backend and sa
     await gpu.close();
   }
 });
+
+test('the charts are drawn every n-th update when asked, and the choice can change mid-run', async () => {
+  const { page, errors } = await openPage(browser);
+  await fillForm(page, { ...SMALL, 'train-test-every': 0 });
+  await page.getByTestId('train-draw-every').selectOption('25');
+  const blank = await canvasDigest(page, 'train-chart-return');
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.updates >= 12);
+  assert.equal(await page.getByTestId('train-draw-every').isDisabled(), false);
+  assert.equal(await canvasDigest(page, 'train-chart-return'), blank, 'not drawn before update 25');
+  await page.getByTestId('train-draw-every').selectOption('1');
+  await page.waitForFunction((d) => {
+    const c = document.querySelector('[data-testid="train-chart-return"]');
+    const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < px.length; i += 1) h = (h * 31 + px[i]) >>> 0;
+    return h !== d;
+  }, blank, { timeout: 60_000 });
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
