@@ -7,6 +7,7 @@
 
 import { drawAutomaton } from './automaton.js';
 import { guard } from './guard.js';
+import { linkNote, readLink, writeLink } from './link.js';
 import { renderTree } from './tree.js';
 import { startTraining } from './train.js';
 import { startWorld } from './world.js';
@@ -26,6 +27,9 @@ const PRESETS = [
     '["and", ["eventually", "reach_redbox"], ["until", ["not", "check_letter_left"], "reach_bluebox"]]',
   ],
 ];
+
+/** How often the address follows the page's state at most (ms). */
+const LINK_MS = 250;
 
 /** How long typing must pause before the formula is parsed again (ms). */
 const DEBOUNCE_MS = 60;
@@ -77,6 +81,7 @@ function start(api) {
   let timer = 0;
   let automaton = drawAutomaton($('automaton'), null); // the drawn automaton of `progressed`
   let worldFormula = null; // the world's formula now (its `siams-world` events)
+  let linkTimer = 0; // a pending write of the link
 
   for (const [label, formula] of PRESETS) {
     const option = document.createElement('option');
@@ -149,7 +154,17 @@ function start(api) {
       }
     }
     preset.value = PRESETS.some(([, f]) => f === source) ? source : '';
-    history.replaceState(null, '', `#f=${encodeURIComponent(source)}`);
+    saveLink();
+  }
+
+  /** Writes the page's state into its address, at most every LINK_MS. */
+  function saveLink() {
+    if (linkTimer) return;
+    linkTimer = setTimeout(() => guard(() => {
+      linkTimer = 0;
+      const fields = [['f', input.value], ...(world?.linkFields() ?? []), ...(training?.linkFields() ?? [])];
+      history.replaceState(null, '', writeLink(fields) || location.pathname);
+    }), LINK_MS);
   }
 
   function renderProgress() {
@@ -257,16 +272,45 @@ function start(api) {
     worldFormula = event.detail.formula;
     highlightAutomaton();
   }));
-  guard(() => startWorld(api));
-  guard(startTraining);
-  const link = formulaFromLink(location.hash);
-  const linkNote = $('link-note');
-  linkNote.textContent = link.note ?? '';
-  linkNote.hidden = !link.note;
-  input.value = link.formula ?? PRESETS[0][1];
+  const world = guard(() => startWorld(api));
+  const training = guard(startTraining);
+  // The link: the formula first (it picks the world), then the world's and the form's fields.
+  const link = readLink(location.hash);
+  input.value = link.fields.get('f') ?? PRESETS[0][1];
+  link.fields.delete('f');
   input.disabled = false;
   preset.disabled = false;
   update();
+  const notes = [
+    ...link.notes,
+    ...(guard(() => world?.applyLink(link.fields)) ?? []),
+    ...(guard(() => training?.applyLink(link.fields)) ?? []),
+    ...[...link.fields.keys()].map((k) => `${JSON.stringify(k)} is not a field of a siams link`),
+  ];
+  const note = linkNote(notes);
+  $('link-note').textContent = note ?? '';
+  $('link-note').hidden = !note;
+  addEventListener('siams-link', saveLink);
+  for (const id of ['world', 'train']) $(id).addEventListener('change', saveLink);
+  /** Shows `text` (to copy by hand where the clipboard is not allowed) and copies it. */
+  function share(text, what) {
+    const out = $('share-text');
+    out.value = text;
+    out.hidden = false;
+    out.rows = text.split('\n').length;
+    navigator.clipboard?.writeText(text).then(
+      () => text === out.value && ($('share-status').textContent = `${what} copied.`),
+      () => ($('share-status').textContent = `The browser did not allow copying: select the ${what.toLowerCase()} above.`),
+    );
+  }
+  $('copy-link').addEventListener('click', () => guard(() => {
+    clearTimeout(linkTimer);
+    linkTimer = 0;
+    const fields = [['f', input.value], ...world.linkFields(), ...training.linkFields()];
+    history.replaceState(null, '', writeLink(fields) || location.pathname);
+    share(location.href, 'Link');
+  }));
+  $('copy-command').addEventListener('click', () => guard(() => share(world.commandLines(), 'Command')));
   $('loading').hidden = true;
   window.siamsReady = true;
 }
@@ -280,32 +324,6 @@ function countNodes(t) {
     stack.push(...(x.children || []));
   }
   return n;
-}
-
-/** How much of a link's unreadable hash a note quotes (characters). */
-const QUOTE_CHARS = 40;
-
-/**
- * The formula a link carries (`#f=` and the formula, percent-encoded, as `update` writes it),
- * or `{formula: null, note}` saying why the hash holds none. A formula that reads but does not
- * parse is returned as it is: the playground shows its parse error.
- */
-function formulaFromLink(hash) {
-  if (hash === '' || hash === '#') return { formula: null };
-  const isLink = hash.startsWith('#f=');
-  const formula = isLink ? safeDecode(hash.slice(3)) : null;
-  if (formula !== null) return { formula };
-  const quoted = JSON.stringify(hash.length > QUOTE_CHARS ? `${hash.slice(0, QUOTE_CHARS)}…` : hash);
-  const why = isLink ? 'its formula is not valid percent-encoding' : 'it is not a formula link (#f= and a formula)';
-  return { formula: null, note: `The address's ${quoted} was ignored: ${why}. Showing the first preset.` };
-}
-
-function safeDecode(s) {
-  try {
-    return decodeURIComponent(s);
-  } catch {
-    return null;
-  }
 }
 
 bindings().then((api) => guard(() => start(api)));

@@ -345,6 +345,44 @@ export function startTraining() {
     if (!info) $('train-scenario').value = event.detail;
   });
 
+  // ---- the link ------------------------------------------------------------------------
+
+  /** The form's controls in the link: `train.NAME` for the control `train-NAME`. */
+  const formControls = () => [...document.querySelectorAll('#train-form select, #train-form input')];
+
+  /** The training form's part of the page's link: every field that is not at its default. */
+  function linkFields() {
+    return formControls()
+      .filter((el) => (el instanceof HTMLSelectElement
+        ? el.value !== ([...el.options].find((o) => o.defaultSelected) ?? el.options[0])?.value
+        : el.value !== el.defaultValue))
+      .map((el) => [`train.${el.id.slice('train-'.length)}`, el.value]);
+  }
+
+  /** Takes the form's fields of a link (deleting them from `fields`); notes what it could not. */
+  function applyLink(fields) {
+    const notes = [];
+    for (const el of formControls()) {
+      const key = `train.${el.id.slice('train-'.length)}`;
+      const value = fields.get(key);
+      if (value === undefined) continue;
+      fields.delete(key);
+      if (el instanceof HTMLSelectElement) {
+        if ([...el.options].some((o) => o.value === value)) el.value = value;
+        else notes.push(`${key} = ${JSON.stringify(value)} is not one of ${[...el.options].map((o) => o.value).join(', ')}`);
+        continue;
+      }
+      const before = el.value;
+      el.value = value;
+      const read = readNumber(el, { whole: NUMBERS[el.id]?.[1] ?? false, min: 0 });
+      if (!read.ok && !(OPTIONAL.has(el.id) && value.trim() === '')) {
+        notes.push(`${key}: ${read.message}`);
+        el.value = before;
+      }
+    }
+    return notes;
+  }
+
   // For the browser tests and the curious.
   window.siamsTrain = {
     state: () => ({
@@ -362,4 +400,5 @@ export function startTraining() {
 
   $('train-start').disabled = false;
   render();
+  return { linkFields, applyLink };
 }

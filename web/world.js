@@ -324,6 +324,7 @@ export function startWorld(api) {
 
   function render() {
     dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
+    dispatchEvent(new CustomEvent('siams-link'));
     drawMap();
     drawCamera();
     drawTrace($('world-trace'), state.trace);
@@ -611,6 +612,119 @@ export function startWorld(api) {
   setTimeout(() => guard(() => {
     if (attaching !== state.scenario) attachPolicy();
   }), 0);
+
+  // ---- the link ------------------------------------------------------------------------
+
+  /** The world's part of the page's link (see link.js): scenario, seed, agent and specs. */
+  function linkFields() {
+    const fields = [['s', state.scenario], ['seed', String(seed)]];
+    if (policySource() !== 'shipped') fields.push(['agent', policySource()]);
+    if ($('world-policy-speed').value !== 'normal') fields.push(['speed', $('world-policy-speed').value]);
+    if ($('world-policy-greedy').checked) fields.push(['greedy', '1']);
+    for (const a of state.areas) {
+      const values = FIELDS[a.spec.kind].map(([field]) => String(shortestF32(a.spec[field])));
+      fields.push([`spec.${a.proposition}`, values.join(',')]);
+    }
+    return fields;
+  }
+
+  /** Takes the world's fields of a link (deleting them from `fields`); notes what it could not. */
+  function applyLink(fields) {
+    const notes = [];
+    const take = (key) => {
+      const value = fields.get(key);
+      fields.delete(key);
+      return value;
+    };
+    const scenario = take('s');
+    if (scenario !== undefined) {
+      if (![...scenarioSelect.options].some((o) => o.value === scenario)) {
+        notes.push(`s = ${JSON.stringify(scenario)} is not a scenario (nav1, nav2, arm)`);
+      } else if (scenario !== state.scenario) {
+        useScenario(scenario);
+        if (task !== null) setTask(task);
+        if (state.scenario !== scenario) notes.push(`s = ${scenario} does not have the formula's propositions`);
+      }
+    }
+    const seedText = take('seed');
+    if (seedText !== undefined) {
+      const n = Number(seedText);
+      if (seedText.trim() !== '' && Number.isInteger(n) && n >= 0 && n <= MAX_SEED) {
+        seed = n;
+        seedInput.value = String(n);
+        apply(world.reset(seed));
+      } else {
+        notes.push(`seed = ${JSON.stringify(seedText)} is not a whole number in [0, ${MAX_SEED}]`);
+      }
+    }
+    for (const [key, options] of [['agent', 'world-policy-source'], ['speed', 'world-policy-speed']]) {
+      const value = take(key);
+      if (value === undefined) continue;
+      const select = $(options);
+      if ([...select.options].some((o) => o.value === value)) select.value = value;
+      else notes.push(`${key} = ${JSON.stringify(value)} is not one of ${[...select.options].map((o) => o.value).join(', ')}`);
+    }
+    const greedy = take('greedy');
+    if (greedy !== undefined) {
+      $('world-policy-greedy').checked = greedy === '1';
+      world.set_policy_greedy(greedy === '1');
+    }
+    for (const key of [...fields.keys()].filter((k) => k.startsWith('spec.'))) {
+      const text = take(key);
+      const proposition = key.slice('spec.'.length);
+      const area = state.areas.find((a) => a.proposition === proposition);
+      if (!area) {
+        notes.push(`${key}: ${proposition} is not a proposition of ${state.scenario}`);
+        continue;
+      }
+      const names = FIELDS[area.spec.kind].map(([field]) => field);
+      const values = text.split(',').map((v) => (v.trim() === '' ? NaN : Number(v)));
+      if (values.length !== names.length) {
+        notes.push(`${key} = ${text}: a ${area.spec.kind} spec has ${names.length} values (${names.join(', ')})`);
+        continue;
+      }
+      const spec = { kind: area.spec.kind };
+      names.forEach((name, i) => { spec[name] = values[i]; });
+      const result = world.set_spec(proposition, spec);
+      if (result.ok) apply(result);
+      else notes.push(`${key} = ${text}: ${result.error.message}`);
+    }
+    attachPolicy();
+    renderSpecs(true);
+    return notes;
+  }
+
+  /**
+   * The command lines that run this world natively: `siams eval` of the shipped agent on the
+   * task with every spec fixed as the page shows it, and `siams env render` of the top view.
+   */
+  function commandLines() {
+    const specs = linkFields()
+      .filter(([key]) => key.startsWith('spec.'))
+      .map(([key, values]) => `--spec ${key.slice('spec.'.length)}=${values}`)
+      .join(' ');
+    const taskText = shellQuote(state.task);
+    return [
+      `siams eval --checkpoint web/policies/${state.scenario}.bin --tasks ${taskText} ${specs} --episodes 100 --seed ${seed}`,
+      `siams env render --scenario ${state.scenario} --seed ${seed} --formula ${taskText} ${specs} --view top --out world.png`,
+    ].join('\n');
+  }
+
+  return { linkFields, applyLink, commandLines };
+}
+
+/** The shortest decimal that reads back as the same 32-bit float as `x` (specs are f32). */
+function shortestF32(x) {
+  for (let digits = 1; digits < 9; digits += 1) {
+    const y = Number(x.toPrecision(digits));
+    if (Math.fround(y) === Math.fround(x)) return y;
+  }
+  return Number(x.toPrecision(9));
+}
+
+/** `s` quoted for a POSIX shell. */
+function shellQuote(s) {
+  return `'${s.replaceAll("'", "'\\''")}'`;
 }
 
 function roundTo(x, digits) {

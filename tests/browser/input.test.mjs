@@ -44,15 +44,15 @@ async function openWithJunkLink(hash, note) {
 
 test('a link with a junk hash says what was ignored, and the page works', async () => {
   // Not percent-encoding: the note says so and quotes it; the address is replaced.
-  const bad = await openWithJunkLink('#f=%E0%A4%A', /"#f=%E0%A4%A" was ignored: its formula is not valid percent-encoding/);
+  const bad = await openWithJunkLink('#f=%E0%A4%A', /^Parts of this link were not used: "f=%E0%A4%A" is not valid percent-encoding\. The rest is restored\.$/);
   await setTask(bad.page, 'F check_letter_left');
   assert.equal(await bad.page.getByTestId('link-note').isHidden(), true, 'typing a formula clears the note');
-  assert.equal(new URL(bad.page.url()).hash, `#f=${encodeURIComponent('F check_letter_left')}`);
+  await bad.page.waitForFunction(() => location.hash.startsWith(`#f=${encodeURIComponent('F check_letter_left')}&`));
   assert.deepEqual(bad.errors, []);
   await bad.page.close();
 
   // Not a formula link at all, long: quoted, cut short.
-  const other = await openWithJunkLink(`#${'x'.repeat(500)}`, /^The address's "#x{39}…" was ignored: it is not a formula link/);
+  const other = await openWithJunkLink(`#${'x'.repeat(500)}`, /not used: "x{40}…" is not a field of a siams link/);
   assert.deepEqual(other.errors, []);
   await other.page.close();
 

@@ -121,3 +121,85 @@ test('the trace grid shows each part of the task over the episode\'s steps', asy
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('a copied link restores the formula, the world and the training form', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F(check_letter_left_2 & F reach_bluebox)');
+  assert.equal((await page.evaluate(() => window.siamsWorld.state())).scenario, 'nav2');
+  const seed = page.getByTestId('world-seed');
+  await seed.fill('7');
+  await seed.press('Enter');
+  const d = page.getByTestId('spec-check_letter_left_2-d');
+  await d.fill('3.25');
+  await d.press('Enter');
+  await page.getByTestId('world-policy-speed').selectOption('fast');
+  await page.getByTestId('world-policy-greedy').check();
+  await page.getByTestId('train-envs').fill('8');
+  await page.getByTestId('train-lr').fill('0.001');
+  await page.getByTestId('train-method').selectOption('care');
+  await page.getByTestId('copy-link').click();
+  const link = await page.getByTestId('share-text').inputValue();
+  assert.match(link, /#f=F\(check_letter_left_2%20%26%20F%20reach_bluebox\)&s=nav2&seed=7&speed=fast&greedy=1&/);
+  assert.match(link, /&spec\.check_letter_left_2=3\.25%2C0%2C1&/);
+  assert.match(link, /&spec\.reach_bluebox=1\.35&/, 'specs are written as short as they read back');
+  assert.match(link, /&train\.method=care&train\.envs=8&train\.lr=0\.001$/, 'the form: only what differs from its defaults');
+  const before = await page.evaluate(() => window.siamsWorld.state());
+  await page.close();
+
+  const restored = await browser.newPage();
+  restored.on('pageerror', (e) => errors.push(e.message));
+  await restored.addInitScript(() => { window.siamsAutoplay = false; });
+  await restored.goto(link);
+  await restored.waitForFunction(() => window.siamsReady === true, null, { timeout: 60_000 });
+  const after = await restored.evaluate(() => window.siamsWorld.state());
+  assert.equal(await restored.getByTestId('formula-input').inputValue(), 'F(check_letter_left_2 & F reach_bluebox)');
+  assert.equal(after.scenario, 'nav2');
+  assert.equal(after.seed, 7);
+  assert.deepEqual(after.areas.map((a) => a.spec), before.areas.map((a) => a.spec));
+  assert.deepEqual(after.agent, before.agent, 'the same start');
+  assert.equal(await restored.getByTestId('world-policy-speed').inputValue(), 'fast');
+  assert.equal(await restored.getByTestId('world-policy-greedy').isChecked(), true);
+  assert.equal(await restored.getByTestId('train-envs').inputValue(), '8');
+  assert.equal(await restored.getByTestId('train-lr').inputValue(), '0.001');
+  assert.equal(await restored.getByTestId('train-method').inputValue(), 'care');
+  assert.equal(await restored.getByTestId('link-note').isHidden(), true);
+  assert.deepEqual(errors, []);
+  await restored.close();
+});
+
+test('a link with bad fields names each, and the rest is restored', async () => {
+  const hash = `#f=${encodeURIComponent('F check_letter_left')}&s=moon&seed=abc&spec.check_letter_left=9,0,1`
+    + '&spec.check_letter_right=3.5,10,1&train.envs=2.5&train.method=dqn&colour=blue';
+  const { page, errors } = await openPage(browser, { hash });
+  const note = await page.getByTestId('link-note').textContent();
+  for (const part of [
+    's = "moon" is not a scenario',
+    'seed = "abc" is not a whole number',
+    'spec.check_letter_left = 9,0,1: ',
+    'd = 9 is outside [1, 4]',
+    'train.envs: Environments: "2.5" is not a whole number',
+    'train.method = "dqn" is not one of siams, naive, care, soft_module',
+    '"colour" is not a field of a siams link',
+  ]) assert.ok(note.includes(part), `${part} in: ${note}`);
+  const state = await page.evaluate(() => window.siamsWorld.state());
+  assert.equal(state.task, 'F check_letter_left');
+  assert.equal(state.areas.find((a) => a.proposition === 'check_letter_right').spec.d, 3.5);
+  assert.equal(await page.getByTestId('train-envs').inputValue(), '16', 'the default stays');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('copy as command gives the siams eval and env render lines of the world shown', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_left');
+  const d = page.getByTestId('spec-check_letter_left-d');
+  await d.fill('3');
+  await d.press('Enter');
+  await page.getByTestId('copy-command').click();
+  const [evalLine, renderLine] = (await page.getByTestId('share-text').inputValue()).split('\n');
+  const specs = '--spec reach_bluebox=1.35 --spec reach_redbox=1.35 --spec check_letter_left=3,0,1 --spec check_letter_right=2.5,0,1';
+  assert.equal(evalLine, `siams eval --checkpoint web/policies/nav1.bin --tasks 'F check_letter_left' ${specs} --episodes 100 --seed 1`);
+  assert.equal(renderLine, `siams env render --scenario nav1 --seed 1 --formula 'F check_letter_left' ${specs} --view top --out world.png`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

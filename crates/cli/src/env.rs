@@ -29,6 +29,8 @@ pub struct RenderRequest<'a> {
     pub size: Option<(u32, u32)>,
     /// A task formula (its next symbol decides where the arm camera looks).
     pub formula: Option<&'a str>,
+    /// `PROP=v1,v2,…` specs to set before the reset (the top view draws them).
+    pub specs: &'a [String],
     /// Where the PNG goes.
     pub out: &'a Path,
 }
@@ -50,6 +52,10 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
         TaskEnv::new(request.scenario, ObsMode::Pixels).map_err(|e| bad_input(e.to_string()))?;
     if let Some(formula) = request.formula {
         env.set_formula(formula)
+            .map_err(|e| bad_input(e.to_string()))?;
+    }
+    for (prop, spec) in parse_specs(request.specs, &env)? {
+        env.set_spec(&prop, spec)
             .map_err(|e| bad_input(e.to_string()))?;
     }
     siams_env::Env::reset(&mut env, request.seed);

@@ -312,6 +312,10 @@ struct RenderArgs {
     /// A task formula; its next symbol decides where the arm camera looks.
     #[arg(long, allow_hyphen_values = true)]
     formula: Option<String>,
+    /// Set a proposition's spec: PROP=v1,v2,… in field order (area d,θ,r_d; cone d,r_c,θ,r_d;
+    /// reach distance), e.g. check_letter_left=2.5,30,1. Repeatable.
+    #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
+    specs: Vec<String>,
 }
 
 /// `siams ltl …`.
@@ -564,6 +568,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 view: args.view,
                 size: args.width.zip(args.height),
                 formula: args.formula.as_deref(),
+                specs: &args.specs,
                 out: &args.out,
             },
             out,

@@ -512,7 +512,47 @@ fn env_render_refuses_bad_input() {
     bad_input(&["env", "render", "--view", "side", "--out", out]);
     // The world follows from the scenario: there is no --env any more.
     bad_input(&["env", "render", "--env", "nav", "--out", out]);
+    let output = bad_input(&[
+        "env",
+        "render",
+        "--spec",
+        "check_letter_left=9,0,1",
+        "--out",
+        out,
+    ]);
+    assert!(
+        stderr(&output).contains("d = 9 is outside"),
+        "{}",
+        stderr(&output)
+    );
     assert!(!std::path::Path::new(out).exists());
+}
+
+/// The page's "Copy as command" gives `env render` the specs it shows: the top view draws them.
+#[test]
+fn env_render_draws_the_specs_it_is_given() {
+    let dir = std::env::temp_dir().join(format!("siams-render-specs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let render = |name: &str, specs: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "env",
+            "render",
+            "--view",
+            "top",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        for s in specs {
+            args.extend(["--spec", s]);
+        }
+        json(&args)["checksum"].as_str().unwrap().to_owned()
+    };
+    let default = render("default.png", &[]);
+    let moved = render("moved.png", &["check_letter_left=3,-45,1"]);
+    assert_ne!(default, moved);
+    assert_eq!(render("again.png", &["check_letter_left=3,-45,1"]), moved);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
