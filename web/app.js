@@ -7,6 +7,7 @@
 
 import { drawAutomaton } from './automaton.js';
 import { guard } from './guard.js';
+import { renderLessons } from './lessons.js';
 import { linkNote, readLink, writeLink } from './link.js';
 import { renderTree } from './tree.js';
 import { startTraining } from './train.js';
@@ -274,22 +275,32 @@ function start(api) {
   }));
   const world = guard(() => startWorld(api));
   const training = guard(startTraining);
-  // The link: the formula first (it picks the world), then the world's and the form's fields.
-  const link = readLink(location.hash);
-  input.value = link.fields.get('f') ?? PRESETS[0][1];
-  link.fields.delete('f');
+  /**
+   * Sets the page up from a link's hash: the formula first (it picks the world), then the
+   * world's and the form's fields; a note names what could not be used.
+   */
+  function openLink(hash) {
+    const link = readLink(hash);
+    input.value = link.fields.get('f') ?? PRESETS[0][1];
+    link.fields.delete('f');
+    update();
+    const notes = [
+      ...link.notes,
+      ...(guard(() => world?.applyLink(link.fields)) ?? []),
+      ...(guard(() => training?.applyLink(link.fields)) ?? []),
+      ...[...link.fields.keys()].map((k) => `${JSON.stringify(k)} is not a field of a siams link`),
+    ];
+    const note = linkNote(notes);
+    $('link-note').textContent = note ?? '';
+    $('link-note').hidden = !note;
+  }
+
   input.disabled = false;
   preset.disabled = false;
-  update();
-  const notes = [
-    ...link.notes,
-    ...(guard(() => world?.applyLink(link.fields)) ?? []),
-    ...(guard(() => training?.applyLink(link.fields)) ?? []),
-    ...[...link.fields.keys()].map((k) => `${JSON.stringify(k)} is not a field of a siams link`),
-  ];
-  const note = linkNote(notes);
-  $('link-note').textContent = note ?? '';
-  $('link-note').hidden = !note;
+  openLink(location.hash);
+  // A lesson's link (or one pasted into the address bar) sets the page up without a reload.
+  addEventListener('hashchange', () => guard(() => openLink(location.hash)));
+  renderLessons($('lessons'));
   addEventListener('siams-link', saveLink);
   for (const id of ['world', 'train']) $(id).addEventListener('change', saveLink);
   /** Shows `text` (to copy by hand where the clipboard is not allowed) and copies it. */

@@ -66,7 +66,9 @@ export function startWorld(api) {
   let panelBytes = null; // the latest checkpoint from the training panel
   let panelSeen = false; // whether the panel has sent a policy yet (the first one takes over)
   let policyInfo = null; // what the view's policy is ({method, obs, scenario, …}), if it fits
-  let autoplayed = false; // whether the shipped agent has been set running on arrival
+  // Whether the next policy to attach is to start running: on arrival (unless a test turns
+  // it off), and after a link that says `run=1`.
+  let runWhenAttached = window.siamsAutoplay !== false;
   let attaching = null; // the scenario whose shipped agent was last asked for
   let lastPolicyStep = 0; // when the running policy last stepped (performance.now())
   let policyTimer = null; // the Run-policy loop, while running
@@ -337,8 +339,9 @@ export function startWorld(api) {
 
   // ---- the task, the scenario and the 3D view --------------------------------------------------
 
-  function useScenario(scenario) {
-    if (scenario === state.scenario) return;
+  /** Shows `scenario`'s world (a fresh one, at its default specs, when `fresh`). */
+  function useScenario(scenario, { fresh = false } = {}) {
+    if (scenario === state.scenario && !fresh) return;
     const next = guard(() => new api.WorldView(scenario));
     if (!next) return;
     world.free();
@@ -379,9 +382,9 @@ export function startWorld(api) {
           return;
         }
         usePolicy(bytes, 'shipped');
-        if (policyInfo && !autoplayed && window.siamsAutoplay !== false) {
-          autoplayed = true;
-          runPolicy();
+        if (policyInfo && runWhenAttached) {
+          runWhenAttached = false;
+          if (policyTimer === null) runPolicy();
         }
       }),
       (err) => guard(() => noPolicy(`the shipped agent did not load: ${err.message}`)),
@@ -621,6 +624,7 @@ export function startWorld(api) {
     if (policySource() !== 'shipped') fields.push(['agent', policySource()]);
     if ($('world-policy-speed').value !== 'normal') fields.push(['speed', $('world-policy-speed').value]);
     if ($('world-policy-greedy').checked) fields.push(['greedy', '1']);
+    if (policyTimer !== null) fields.push(['run', '1']);
     for (const a of state.areas) {
       const values = FIELDS[a.spec.kind].map(([field]) => String(shortestF32(a.spec[field])));
       fields.push([`spec.${a.proposition}`, values.join(',')]);
@@ -636,16 +640,21 @@ export function startWorld(api) {
       fields.delete(key);
       return value;
     };
+    // A link with a scenario sets the world up afresh: what the link does not say is at its
+    // default, as it was when the link was made.
     const scenario = take('s');
     if (scenario !== undefined) {
       if (![...scenarioSelect.options].some((o) => o.value === scenario)) {
         notes.push(`s = ${JSON.stringify(scenario)} is not a scenario (nav1, nav2, arm)`);
-      } else if (scenario !== state.scenario) {
-        useScenario(scenario);
+      } else {
+        stopPolicy();
+        useScenario(scenario, { fresh: true });
         if (task !== null) setTask(task);
         if (state.scenario !== scenario) notes.push(`s = ${scenario} does not have the formula's propositions`);
       }
     }
+    const run = take('run');
+    if (run !== undefined) runWhenAttached = run === '1';
     const seedText = take('seed');
     if (seedText !== undefined) {
       const n = Number(seedText);

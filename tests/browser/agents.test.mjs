@@ -110,3 +110,35 @@ test('the agent runs slowly, or as fast as it goes drawing once a frame', async 
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('a lesson\'s link sets the page up afresh and sets the agent going', async () => {
+  const { page, errors } = await openPage(browser);
+  const lessons = page.getByTestId('lesson');
+  assert.equal(await lessons.count(), 5);
+  const spec = async () => (await worldState(page)).areas.find((a) => a.proposition === 'check_letter_left').spec;
+  await page.getByTestId('lesson-link').filter({ hasText: 'area moved' }).click();
+  await page.waitForFunction(() => window.siamsWorld.policyRunning() && window.siamsWorld.state().steps >= 2, null, { timeout: 30_000 });
+  assert.equal(await page.getByTestId('formula-input').inputValue(), 'F check_letter_left');
+  assert.deepEqual(await spec(), { kind: 'area', d: 3, theta_deg: -45, r_d: 1 });
+  assert.equal(await page.getByTestId('world-policy-greedy').isChecked(), true);
+  // The other link of the lesson: the spec it does not name is back at its default.
+  await page.getByTestId('lesson-link').filter({ hasText: 'area in front' }).click();
+  await page.waitForFunction(() => window.siamsWorld.state().areas
+    .find((a) => a.proposition === 'check_letter_left').spec.d === 2.5, null, { timeout: SHOW_MS });
+  assert.deepEqual(await spec(), { kind: 'area', d: 2.5, theta_deg: 0, r_d: 1 });
+  await page.waitForFunction(() => window.siamsWorld.policyRunning(), null, { timeout: 30_000 });
+  // A training lesson fills the form.
+  await page.getByTestId('world-policy-run').click();
+  await page.getByTestId('lesson-link').filter({ hasText: 'without' }).click();
+  await page.waitForFunction(() => document.querySelector('[data-testid="train-curriculum"]').value === 'none', null, { timeout: SHOW_MS });
+  assert.equal(await page.getByTestId('train-test-every').inputValue(), '10');
+  assert.equal(await page.getByTestId('link-note').isHidden(), true);
+  // Every lesson's links are whole: nothing in them is refused.
+  for (const href of await page.getByTestId('lesson-link').evaluateAll((as) => as.map((a) => a.getAttribute('href')))) {
+    await page.evaluate((h) => { location.hash = h; }, href);
+    await page.waitForTimeout(100);
+    assert.equal(await page.getByTestId('link-note').isHidden(), true, `${href}: ${await page.getByTestId('link-note').textContent()}`);
+  }
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -1,0 +1,72 @@
+// Lessons: short setups of the page, each a link (link.js) with a two-line explanation next to
+// it, for a teacher to walk a class through the paper's ideas.
+
+import { writeLink } from './link.js';
+
+/** Each lesson: a title, what to do and watch, and the page's fields it sets. */
+const LESSONS = [
+  {
+    title: 'One instruction, two specs',
+    text: 'The same task, F check_letter_left, with the letter\'s detectable area where the paper puts it. '
+      + 'Open the second link: the area moved, and the same agent goes somewhere else to check the letter.',
+    links: [
+      ['area in front', { f: 'F check_letter_left', s: 'nav1', seed: '1', greedy: '1', run: '1' }],
+      ['area moved', { f: 'F check_letter_left', s: 'nav1', seed: '1', greedy: '1', run: '1', 'spec.check_letter_left': '3,-45,1' }],
+    ],
+  },
+  {
+    title: 'Check a letter twice',
+    text: 'Scenario 2 names each letter twice, each with its own detectable area: the task asks to check the left '
+      + 'letter from one place and then from another. Watch the automaton step through both.',
+    links: [['two places', {
+      f: 'F(check_letter_left_1 & F check_letter_left_2)', s: 'nav2', seed: '2', greedy: '1', run: '1',
+      'spec.check_letter_left_1': '2,-40,1', 'spec.check_letter_left_2': '2,50,1',
+    }]],
+  },
+  {
+    title: 'The order matters',
+    text: 'F(a & F b) means a, then later b. Compare the two links: the same boxes, the other order, '
+      + 'another automaton — and the agent goes to the boxes the other way round.',
+    links: [
+      ['red, then blue', { f: 'F(reach_redbox & F reach_bluebox)', s: 'nav1', seed: '3', greedy: '1', run: '1' }],
+      ['blue, then red', { f: 'F(reach_bluebox & F reach_redbox)', s: 'nav1', seed: '3', greedy: '1', run: '1' }],
+    ],
+  },
+  {
+    title: 'Avoid until',
+    text: '!a U b: b must come, and a must not happen before it. Step the playground through {a} to see the task '
+      + 'fail at once; the trace grid shows the !a row staying true while the agent keeps away.',
+    links: [['avoid the letter', { f: '!check_letter_left U reach_bluebox', s: 'nav1', seed: '4', greedy: '1', run: '1' }]],
+  },
+  {
+    title: 'Curriculum, or none',
+    text: 'Two training setups to run side by side in two tabs: the symbol-number curriculum and none. '
+      + 'Watch the heatmap: with the curriculum the one-symbol rows brighten first; without, most stay dark.',
+    links: [
+      ['with the curriculum', { f: 'F check_letter_left', s: 'nav1', 'train.curriculum': 'symbol', 'train.obs': 'state', 'train.test-every': '10' }],
+      ['without', { f: 'F check_letter_left', s: 'nav1', 'train.curriculum': 'none', 'train.obs': 'state', 'train.test-every': '10' }],
+    ],
+  },
+];
+
+/** Fills `list` (a <ul>) with the lessons and their links. */
+export function renderLessons(list) {
+  list.replaceChildren(...LESSONS.map((lesson) => {
+    const li = document.createElement('li');
+    li.dataset.testid = 'lesson';
+    const title = document.createElement('strong');
+    title.textContent = lesson.title;
+    const links = lesson.links.map(([label, fields]) => {
+      const a = document.createElement('a');
+      a.href = writeLink(Object.entries(fields));
+      a.textContent = label;
+      a.dataset.testid = 'lesson-link';
+      return a;
+    });
+    const text = document.createElement('p');
+    text.className = 'hint';
+    text.textContent = lesson.text;
+    li.append(title, ' — ', ...links.flatMap((a, i) => (i ? [' · ', a] : [a])), text);
+    return li;
+  }));
+}
