@@ -75,19 +75,72 @@ export function drawLines(canvas, series, { yRange = null, xLabel = 'update' } =
   }
 }
 
-/** The heatmap's geometry for `heatmap` on a canvas `width` wide. */
+/** The thinnest row a heatmap draws (px); more tasks than fit are drawn in bands. */
+const MIN_ROW_H = 3;
+/** The fewest bands a level gets in a banded heatmap, so its label has room. */
+const LABEL_ROWS = 4;
+/** The narrowest column (px); more tests than fit scroll: the latest are drawn. */
+const MIN_CELL_W = 2;
+
+/**
+ * The heatmap's geometry on `canvas`: its rows are bands of tasks (one task each when all
+ * fit; else each level split into as many bands as its share of the rows), its columns the
+ * latest tests that fit.
+ */
 function heatLayout(canvas, heatmap) {
-  const rows = heatmap.tasks.length;
-  const cols = Math.max(1, heatmap.tests.length);
   const left = 56;
-  const cell = Math.max(2, Math.min(24, Math.floor((canvas.width - left - 8) / cols)));
-  const rowH = Math.max(3, Math.min(18, Math.floor((canvas.height - 24) / Math.max(1, rows))));
-  return { left, top: 4, cell, rowH, rows, cols };
+  const top = 4;
+  const fitRows = Math.max(1, Math.floor((canvas.height - 24) / MIN_ROW_H));
+  const bands = taskBands(heatmap.tasks, fitRows);
+  const fitCols = Math.max(1, Math.floor((canvas.width - left - 8) / MIN_CELL_W));
+  const firstTest = Math.max(0, heatmap.tests.length - fitCols);
+  const cols = Math.max(1, heatmap.tests.length - firstTest);
+  const cell = Math.max(MIN_CELL_W, Math.min(24, Math.floor((canvas.width - left - 8) / cols)));
+  const rowH = Math.max(MIN_ROW_H, Math.min(18, Math.floor((canvas.height - 24) / Math.max(1, bands.length))));
+  return { left, top, cell, rowH, bands, firstTest, cols };
+}
+
+/** Bands `[from, to)` of task rows, level by level, at most `fit` of them. */
+function taskBands(tasks, fit) {
+  if (tasks.length <= fit) return tasks.map((t, i) => ({ level: t.level, from: i, to: i + 1 }));
+  const levels = [];
+  tasks.forEach((t, i) => {
+    if (!levels.length || levels[levels.length - 1].level !== t.level) levels.push({ level: t.level, from: i, to: i });
+    levels[levels.length - 1].to = i + 1;
+  });
+  // Each level gets room for its label (LABEL_ROWS bands, or one per task when it has fewer);
+  // the other bands go to the levels in proportion to their tasks.
+  const least = levels.map((l) => Math.min(l.to - l.from, LABEL_ROWS));
+  const spare = Math.max(0, fit - least.reduce((a, b) => a + b, 0));
+  const bands = [];
+  for (const [i, l] of levels.entries()) {
+    const n = l.to - l.from;
+    const k = Math.max(1, Math.min(n, least[i] + Math.floor((spare * (n - least[i])) / tasks.length)));
+    for (let b = 0; b < k; b += 1) {
+      bands.push({ level: l.level, from: l.from + Math.floor((b * n) / k), to: l.from + Math.floor(((b + 1) * n) / k) });
+    }
+  }
+  return bands;
+}
+
+/** A band's mean success in `test` over its tested tasks, and how many were tested. */
+function bandSuccess(test, band) {
+  let sum = 0;
+  let tested = 0;
+  for (let r = band.from; r < band.to; r += 1) {
+    const s = test.success[r];
+    if (s !== null && s !== undefined) {
+      sum += s;
+      tested += 1;
+    }
+  }
+  return { mean: tested ? sum / tested : null, tested };
 }
 
 /**
  * Draws the curriculum heatmap: `heatmap.tasks` (rows, with their level) × `heatmap.tests`
- * (columns, each with `success[row]`, null where untested). Brightness is the success rate.
+ * (columns, each with `success[row]`, null where untested). Brightness is the success rate;
+ * a band of tasks shows the mean of its tested ones.
  */
 export function drawHeatmap(canvas, heatmap) {
   const g = canvas.getContext('2d');
@@ -97,10 +150,10 @@ export function drawHeatmap(canvas, heatmap) {
   g.textBaseline = 'middle';
   g.textAlign = 'right';
   let level = null;
-  heatmap.tasks.forEach((t, r) => {
+  L.bands.forEach((band, r) => {
     const y = L.top + r * L.rowH;
-    if (t.level !== level) {
-      level = t.level;
+    if (band.level !== level) {
+      level = band.level;
       g.fillStyle = INK;
       g.fillText(`level ${level}`, L.left - 6, y + L.rowH / 2);
       if (r > 0) {
@@ -112,12 +165,13 @@ export function drawHeatmap(canvas, heatmap) {
       }
     }
   });
-  heatmap.tests.forEach((test, c) => {
-    test.success.forEach((s, r) => {
-      if (s === null || s === undefined) {
+  heatmap.tests.slice(L.firstTest).forEach((test, c) => {
+    L.bands.forEach((band, r) => {
+      const { mean } = bandSuccess(test, band);
+      if (mean === null) {
         g.fillStyle = '#e6e8ec';
       } else {
-        const v = Math.round(20 + 235 * s);
+        const v = Math.round(20 + 235 * mean);
         g.fillStyle = `rgb(${v}, ${v}, ${Math.min(255, v + 20)})`;
       }
       g.fillRect(L.left + c * L.cell, L.top + r * L.rowH, L.cell - 1, L.rowH - 1);
@@ -130,12 +184,34 @@ export function drawHeatmap(canvas, heatmap) {
   }
 }
 
-/** The `{task, level, test, success}` under canvas pixel (x, y), or null. */
+/**
+ * What is under canvas pixel (x, y): `{task, level, test, success}` for a one-task row, or
+ * `{tasks, level, test, success, tested}` for a band (`tasks`: its first and last task, and how
+ * many), or null.
+ */
 export function heatmapCell(canvas, heatmap, x, y) {
   const L = heatLayout(canvas, heatmap);
   const c = Math.floor((x - L.left) / L.cell);
   const r = Math.floor((y - L.top) / L.rowH);
-  if (c < 0 || r < 0 || r >= L.rows || c >= heatmap.tests.length) return null;
-  const test = heatmap.tests[c];
-  return { ...heatmap.tasks[r], test, success: test.success[r] };
+  if (c < 0 || r < 0 || r >= L.bands.length || c >= L.cols || L.firstTest + c >= heatmap.tests.length) return null;
+  const test = heatmap.tests[L.firstTest + c];
+  const band = L.bands[r];
+  if (band.to - band.from === 1) return { ...heatmap.tasks[band.from], test, success: test.success[band.from] };
+  const { mean, tested } = bandSuccess(test, band);
+  return {
+    level: band.level,
+    tasks: { first: heatmap.tasks[band.from].task, last: heatmap.tasks[band.to - 1].task, count: band.to - band.from },
+    test,
+    success: mean,
+    tested,
+  };
+}
+
+/** How the heatmap is drawn, in words: bands and scrolling (empty when every cell shows). */
+export function heatmapNote(canvas, heatmap) {
+  const L = heatLayout(canvas, heatmap);
+  const parts = [];
+  if (L.bands.length < heatmap.tasks.length) parts.push(`${heatmap.tasks.length} tasks in ${L.bands.length} bands (a band shows the mean of its tested tasks)`);
+  if (L.firstTest > 0) parts.push(`the latest ${L.cols} of ${heatmap.tests.length} tests`);
+  return parts.length ? `Drawn: ${parts.join('; ')}.` : '';
 }

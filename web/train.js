@@ -4,7 +4,7 @@
 // (detail: the checkpoint's bytes). Until a run starts it follows the world view's scenario
 // (`siams-scenario` events).
 
-import { drawHeatmap, drawLines, heatmapCell } from './chart.js';
+import { drawHeatmap, drawLines, heatmapCell, heatmapNote } from './chart.js';
 import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
@@ -134,9 +134,10 @@ export function startTraining() {
     drawLines($('train-chart-sps'), [{ points: pts('sps'), colour: '#7048e8' }]);
     drawHeatmap($('train-heatmap'), heatmap);
     const sample = heatmap.tasks_per_level;
-    $('train-heat-sample').textContent = sample
-      ? `Each test runs a fresh sample of ${sample} tasks per level (the paper tests all; siams samples here to keep tests short).`
-      : '';
+    $('train-heat-sample').textContent = [
+      sample ? `Each test runs a fresh sample of ${sample} tasks per level (the paper tests all; siams samples here to keep tests short).` : '',
+      heatmapNote($('train-heatmap'), heatmap),
+    ].filter(Boolean).join(' ');
   }
 
   /**
@@ -335,9 +336,12 @@ export function startTraining() {
     const x = ((event.clientX - r.left) / r.width) * canvas.width;
     const y = ((event.clientY - r.top) / r.height) * canvas.height;
     const cell = heatmapCell(canvas, heatmap, x, y);
-    $('train-heat-hover').textContent = cell
-      ? `${cell.task} (level ${cell.level}), test at update ${cell.test.update}: ${cell.success === null ? 'not tested' : cell.success.toFixed(2)}`
-      : '';
+    const rate = (s) => (s === null || s === undefined ? 'not tested' : s.toFixed(2));
+    $('train-heat-hover').textContent = !cell
+      ? ''
+      : cell.tasks
+        ? `${cell.tasks.count} tasks of level ${cell.level} (${cell.tasks.first} … ${cell.tasks.last}), test at update ${cell.test.update}: ${cell.tested ? `${rate(cell.success)} over the ${cell.tested} tested` : 'not tested'}`
+        : `${cell.task} (level ${cell.level}), test at update ${cell.test.update}: ${rate(cell.success)}`;
   });
 
   // Until a run exists, the panel trains for the scenario the world view shows.

@@ -150,3 +150,33 @@ test('the charts are drawn every n-th update when asked, and the choice can chan
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('nav2\'s 1,956 tasks are drawn in bands per level, with a readout per band', async () => {
+  const { page, errors } = await openPage(browser);
+  await page.getByTestId('train-scenario').selectOption('nav2');
+  await fillForm(page, { ...SMALL, 'train-test-every': 1, 'train-test-episodes': 1 });
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.tests >= 1);
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  const note = await page.getByTestId('train-heat-sample').textContent();
+  assert.match(note, /fresh sample of 24 tasks per level/);
+  const bands = Number(/1956 tasks in (\d+) bands/.exec(note)?.[1]);
+  assert.ok(bands >= 6 && bands <= 60, note);
+  // The first band: level-1 tasks, of which the test sampled some.
+  const heat = page.getByTestId('train-heatmap');
+  await heat.scrollIntoViewIfNeeded();
+  const box = await heat.boundingBox();
+  const size = await heat.evaluate((c) => [c.width, c.height]);
+  // Down the first column: single tasks of level 1 first, then bands.
+  const readouts = [];
+  for (let y = 5; y < 60; y += 3) {
+    await page.mouse.move(box.x + (60 / size[0]) * box.width, box.y + (y / size[1]) * box.height);
+    readouts.push(await page.getByTestId('train-heat-hover').textContent());
+  }
+  assert.match(readouts[0], /^F reach_bluebox \(level 1\), test at update \d+: /);
+  assert.ok(readouts.some((r) => /^\d+ tasks of level 2 \(.+ … .+\), test at update \d+: /.test(r)), readouts.join('\n'));
+  assert.ok((await colours(page, 'train-heatmap')) > 2, 'tested bands are drawn');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
