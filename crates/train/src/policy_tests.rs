@@ -121,7 +121,7 @@ fn a_defective_policy_file_is_an_error_saying_what_is_wrong() {
     let ckpt = checkpoint();
     let parts = read_policy(&ckpt).unwrap();
     let file = parts.to_bytes().unwrap();
-    let err = |bytes: &[u8]| read_policy(bytes).err().expect("an error").to_string();
+    let err = |bytes: &[u8]| read_policy(bytes).expect_err("an error").to_string();
 
     assert!(err(b"PK\x03\x04 a zip").contains("neither `SIAMSCKP` nor `SIAMSPOL`"));
     assert!(err(&file[..file.len() - 3]).contains("truncated"));
