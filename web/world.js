@@ -719,6 +719,23 @@ export function startWorld(api) {
     ].join('\n');
   }
 
+  /** The specs as the CLI's `--specs FILE` reads them: `{scenario, specs: {PROP: spec}}`. */
+  function specFile() {
+    const specs = Object.fromEntries(state.areas.map((a) => [a.proposition, a.spec]));
+    return { scenario: state.scenario, specs };
+  }
+
+  $('world-specs-download').addEventListener('click', () => guard(() => {
+    const blob = new Blob([`${JSON.stringify(specFile(), null, 2)}\n`], { type: 'application/json' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = `siams-specs-${state.scenario}.json`;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+  }));
+
   return { linkFields, applyLink, commandLines };
 }
 

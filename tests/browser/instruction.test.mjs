@@ -3,6 +3,7 @@
 // trace grid of the world's episode.
 
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
 import { SHOW_MS, launch, openPage, setTask } from './harness.mjs';
@@ -200,6 +201,25 @@ test('copy as command gives the siams eval and env render lines of the world sho
   const specs = '--spec reach_bluebox=1.35 --spec reach_redbox=1.35 --spec check_letter_left=3,0,1 --spec check_letter_right=2.5,0,1';
   assert.equal(evalLine, `siams eval --checkpoint web/policies/nav1.bin --tasks 'F check_letter_left' ${specs} --episodes 100 --seed 1`);
   assert.equal(renderLine, `siams env render --scenario nav1 --seed 1 --formula 'F check_letter_left' ${specs} --view top --out world.png`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the specs download as the JSON file the CLI reads with --specs', async () => {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_left');
+  const d = page.getByTestId('spec-check_letter_left-d');
+  await d.fill('3');
+  await d.press('Enter');
+  const [download] = await Promise.all([
+    page.waitForEvent('download', { timeout: SHOW_MS }),
+    page.getByTestId('world-specs-download').click(),
+  ]);
+  assert.equal(download.suggestedFilename(), 'siams-specs-nav1.json');
+  const file = JSON.parse(readFileSync(await download.path(), 'utf8'));
+  assert.equal(file.scenario, 'nav1');
+  assert.deepEqual(file.specs.check_letter_left, { kind: 'area', d: 3, theta_deg: 0, r_d: 1 });
+  assert.deepEqual(file.specs.reach_redbox.kind, 'reach');
   assert.deepEqual(errors, []);
   await page.close();
 });

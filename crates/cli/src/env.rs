@@ -11,7 +11,7 @@ use siams_spec::Pose;
 
 use crate::files::write_atomic;
 use crate::output::{bad_input, write_json_line};
-use crate::specs::parse_specs;
+use crate::specs::{SpecArgs, read_specs};
 
 /// The largest image side `siams env render` draws.
 pub const MAX_SIDE: u32 = 4096;
@@ -29,8 +29,8 @@ pub struct RenderRequest<'a> {
     pub size: Option<(u32, u32)>,
     /// A task formula (its next symbol decides where the arm camera looks).
     pub formula: Option<&'a str>,
-    /// `PROP=v1,v2,…` specs to set before the reset (the top view draws them).
-    pub specs: &'a [String],
+    /// Specs to set before the reset (the top view draws them).
+    pub specs: &'a SpecArgs,
     /// Where the PNG goes.
     pub out: &'a Path,
 }
@@ -54,7 +54,7 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
         env.set_formula(formula)
             .map_err(|e| bad_input(e.to_string()))?;
     }
-    for (prop, spec) in parse_specs(request.specs, &env)? {
+    for (prop, spec) in read_specs(request.specs, &env)? {
         env.set_spec(&prop, spec)
             .map_err(|e| bad_input(e.to_string()))?;
     }
@@ -102,8 +102,8 @@ pub struct ObsRequest<'a> {
     pub obs: ObsMode,
     /// A task formula (default: a level-1 curriculum task drawn by the seed).
     pub formula: Option<&'a str>,
-    /// `PROP=v1,v2,…` specs to set before the reset.
-    pub specs: &'a [String],
+    /// Specs to set before the reset.
+    pub specs: &'a SpecArgs,
 }
 
 /// Resets the environment with the seed (specs as given, the others at their defaults) and
@@ -116,7 +116,7 @@ pub fn observe(request: &ObsRequest<'_>, out: &mut dyn Write) -> Result<()> {
         env.set_formula(formula)
             .map_err(|e| bad_input(e.to_string()))?;
     }
-    for (prop, spec) in parse_specs(request.specs, &env)? {
+    for (prop, spec) in read_specs(request.specs, &env)? {
         env.set_spec(&prop, spec)
             .map_err(|e| bad_input(e.to_string()))?;
     }

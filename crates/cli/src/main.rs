@@ -157,6 +157,10 @@ struct EvalArgs {
     /// reach distance), e.g. check_letter_left=2.5,30,1. Repeatable; the others are drawn.
     #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
     specs: Vec<String>,
+    /// Fix the specs of a JSON file as the page's "Download specs" writes it ({"scenario",
+    /// "specs": {PROP: {"kind", …}}}); together with --spec, a proposition may appear once.
+    #[arg(long = "specs", value_name = "FILE")]
+    spec_file: Option<PathBuf>,
     /// Draw specs only inside the run's held-out region (specs it never trained on), instead of
     /// from the training distribution.
     #[arg(long)]
@@ -286,6 +290,10 @@ struct ObsArgs {
     /// reach distance). Repeatable; the others keep their defaults.
     #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
     specs: Vec<String>,
+    /// Fix the specs of a JSON file as the page's "Download specs" writes it ({"scenario",
+    /// "specs": {PROP: {"kind", …}}}); together with --spec, a proposition may appear once.
+    #[arg(long = "specs", value_name = "FILE")]
+    spec_file: Option<PathBuf>,
 }
 
 /// The arguments of `siams env render`.
@@ -316,6 +324,10 @@ struct RenderArgs {
     /// reach distance), e.g. check_letter_left=2.5,30,1. Repeatable.
     #[arg(long = "spec", value_name = "PROP=VALUES", allow_hyphen_values = true)]
     specs: Vec<String>,
+    /// Fix the specs of a JSON file as the page's "Download specs" writes it ({"scenario",
+    /// "specs": {PROP: {"kind", …}}}); together with --spec, a proposition may appear once.
+    #[arg(long = "specs", value_name = "FILE")]
+    spec_file: Option<PathBuf>,
 }
 
 /// `siams ltl …`.
@@ -518,7 +530,10 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             &args.checkpoint,
             &train::EvalRequest {
                 tasks: args.tasks,
-                specs: args.specs,
+                specs: specs::SpecArgs {
+                    values: args.specs,
+                    file: args.spec_file,
+                },
                 episodes: args.episodes,
                 seed: args.seed,
                 spec_seed: args.spec_seed,
@@ -557,7 +572,10 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 seed: args.seed,
                 obs: args.obs,
                 formula: args.formula.as_deref(),
-                specs: &args.specs,
+                specs: &specs::SpecArgs {
+                    values: args.specs,
+                    file: args.spec_file,
+                },
             },
             out,
         ),
@@ -568,7 +586,10 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 view: args.view,
                 size: args.width.zip(args.height),
                 formula: args.formula.as_deref(),
-                specs: &args.specs,
+                specs: &specs::SpecArgs {
+                    values: args.specs,
+                    file: args.spec_file,
+                },
                 out: &args.out,
             },
             out,

@@ -1,15 +1,74 @@
-//! `--spec PROP=v1,v2,…`: mapping specifications typed on the command line.
+//! The specs a command fixes: `--spec PROP=v1,v2,…` typed on the command line, and
+//! `--specs FILE`, the JSON the page's "Download specs" writes.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 use anyhow::Result;
-use siams_env::TaskEnv;
+use serde::Deserialize;
+use siams_env::{Scenario, TaskEnv};
 use siams_spec::SymbolSpec;
 
 use crate::output::bad_input;
 
+/// The `--spec` values and the `--specs` file a command was given.
+#[derive(Clone, Debug, Default)]
+pub struct SpecArgs {
+    /// `PROP=v1,v2,…` arguments.
+    pub values: Vec<String>,
+    /// A file of the page's spec JSON.
+    pub file: Option<PathBuf>,
+}
+
+/// The page's spec file: `{"scenario": "nav1", "specs": {"check_letter_left": {"kind":
+/// "area", "d": 2.5, "theta_deg": 30, "r_d": 1}, …}}` (`scenario` optional).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    scenario: Option<Scenario>,
+    specs: BTreeMap<String, SymbolSpec>,
+}
+
+/// Every spec `args` fixes for `env`'s propositions, each checked like `--spec`'s; a
+/// proposition given twice (by either) is an error.
+pub fn read_specs(args: &SpecArgs, env: &TaskEnv) -> Result<Vec<(String, SymbolSpec)>> {
+    let mut specs = parse_specs(&args.values, env)?;
+    let Some(path) = &args.file else {
+        return Ok(specs);
+    };
+    let bad = |why: String| bad_input(format!("--specs {}: {why}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let file: SpecFile = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+    if let Some(scenario) = file.scenario
+        && scenario != env.scenario()
+    {
+        return Err(bad(format!(
+            "the specs are for scenario {scenario}, not {}",
+            env.scenario()
+        )));
+    }
+    for (prop, spec) in file.specs {
+        let kind = env.spec(&prop).map_err(|e| bad(e.to_string()))?.kind();
+        if spec.kind() != kind {
+            return Err(bad(format!(
+                "`{prop}` needs a spec of kind {kind}, not {}",
+                spec.kind()
+            )));
+        }
+        spec.validate(env.ranges())
+            .map_err(|e| bad(format!("`{prop}`: {e}")))?;
+        if specs.iter().any(|(p, _)| *p == prop) {
+            return Err(bad(format!("`{prop}` is given by --spec too")));
+        }
+        specs.push((prop, spec));
+    }
+    Ok(specs)
+}
+
 /// Reads every `PROP=v1,v2,…` argument into a spec for `env`'s proposition `PROP`: the values
 /// in the field order of the proposition's spec kind, checked against `env`'s ranges. A bad
 /// argument is an error naming it; nothing is applied here.
-pub fn parse_specs(args: &[String], env: &TaskEnv) -> Result<Vec<(String, SymbolSpec)>> {
+fn parse_specs(args: &[String], env: &TaskEnv) -> Result<Vec<(String, SymbolSpec)>> {
     let mut specs: Vec<(String, SymbolSpec)> = Vec::with_capacity(args.len());
     for arg in args {
         let bad = |why: String| bad_input(format!("--spec {arg}: {why}"));

@@ -17,7 +17,7 @@ use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, TrainError, T
 
 use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
-use crate::specs::parse_specs;
+use crate::specs::{SpecArgs, read_specs};
 
 /// The checkpoint file of a run folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
@@ -226,8 +226,8 @@ pub(crate) fn progress_bar(show: bool, total: u64, position: u64, what: &str) ->
 pub struct EvalRequest {
     /// Task formulas (empty: every curriculum task).
     pub tasks: Vec<String>,
-    /// `PROP=v1,v2,…` specs to fix.
-    pub specs: Vec<String>,
+    /// Specs to fix.
+    pub specs: SpecArgs,
     /// Episodes per task.
     pub episodes: usize,
     /// The starts' seed.
@@ -278,7 +278,7 @@ pub fn evaluate(trainer: &mut Trainer, request: &EvalRequest) -> Result<EvalRepo
         .map_err(|e| bad_input(e.to_string()))?;
     let config = EvalConfig {
         tasks: request.tasks.clone(),
-        fixed_specs: parse_specs(&request.specs, &probe)?,
+        fixed_specs: read_specs(&request.specs, &probe)?,
         region: if request.holdout {
             EvalRegion::Holdout
         } else {

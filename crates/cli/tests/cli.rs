@@ -552,6 +552,55 @@ fn env_render_draws_the_specs_it_is_given() {
     let moved = render("moved.png", &["check_letter_left=3,-45,1"]);
     assert_ne!(default, moved);
     assert_eq!(render("again.png", &["check_letter_left=3,-45,1"]), moved);
+
+    // The page's "Download specs" file says the same.
+    let file = dir.join("specs.json");
+    let write = |text: &str| std::fs::write(&file, text).unwrap();
+    write(
+        r#"{"scenario": "nav1", "specs": {"check_letter_left": {"kind": "area", "d": 3, "theta_deg": -45, "r_d": 1}}}"#,
+    );
+    let out = dir.join("file.png");
+    let from_file = json(&[
+        "env",
+        "render",
+        "--view",
+        "top",
+        "--specs",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(from_file["checksum"], moved.as_str());
+    for (text, says) in [
+        (
+            r#"{"scenario": "arm", "specs": {}}"#,
+            "the specs are for scenario arm, not nav1",
+        ),
+        (
+            r#"{"specs": {"check_letter_left": {"kind": "reach", "distance": 1}}}"#,
+            "needs a spec of kind area, not reach",
+        ),
+        (
+            r#"{"specs": {"check_letter_left": {"kind": "area", "d": 9, "theta_deg": 0, "r_d": 1}}}"#,
+            "`check_letter_left`: d = 9 is outside [1, 4]",
+        ),
+        (r#"{"spec": {}}"#, "unknown field `spec`"),
+    ] {
+        write(text);
+        let output = bad_input(&[
+            "env",
+            "render",
+            "--specs",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            stderr(&output).contains(says),
+            "{text}: {}",
+            stderr(&output)
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
