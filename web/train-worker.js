@@ -5,7 +5,8 @@
 //               | {type: 'resume', bytes, backend}
 //               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
 // Messages out: {type: 'ready', info, heatmap} | {type: 'running'} | {type: 'paused', info}
-//               | {type: 'update', metrics, done, info, heatmap} | {type: 'policy', bytes}
+//               | {type: 'update', metrics, done, info, newTests} (the heatmap's new columns)
+//               | {type: 'policy', bytes}
 //               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
 //
 // The page builds with stable file names (Trunk.toml: filehash = false), so the worker imports
@@ -81,7 +82,7 @@ async function run() {
       break;
     }
     info = r.info;
-    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, heatmap: r.heatmap });
+    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests });
     if (r.metrics.tests || r.metrics.update % POLICY_EVERY === 0) await sendPolicy();
     if (saveAfterStep) {
       saveAfterStep = false;

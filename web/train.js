@@ -182,7 +182,8 @@ export function startTraining() {
         break;
       case 'update': {
         info = m.info;
-        heatmap = m.heatmap;
+        // Only the heatmap's new columns travel with an update.
+        heatmap.tests.push(...m.newTests);
         const metrics = m.metrics;
         const tested = metrics.tests ? metrics.test_success : null;
         history.push({

@@ -7,6 +7,8 @@
 //! wrapper's job (WebGPU when the browser has it, else `Device::flex()`); everything here is
 //! plain Rust and tested natively.
 
+use std::collections::HashMap;
+
 use burn::tensor::Device;
 use serde::Serialize;
 use siams_train::{TrainConfig, Trainer, UpdateMetrics};
@@ -112,6 +114,11 @@ pub struct SessionInfo {
 pub struct TrainSession {
     trainer: Trainer,
     backend: Backend,
+    /// The heatmap's rows, level by level.
+    rows: Vec<HeatTask>,
+    /// Per level (index = level), each task's row: a test's column is filled in one pass
+    /// over the tasks it ran.
+    row_of: Vec<HashMap<String, usize>>,
 }
 
 impl TrainSession {
@@ -121,7 +128,29 @@ impl TrainSession {
         let config: TrainConfig =
             serde_json::from_str(config).map_err(|e| format!("the configuration: {e}"))?;
         let trainer = Trainer::new_on(config, device).map_err(|e| e.to_string())?;
-        Ok(TrainSession { trainer, backend })
+        Ok(TrainSession::of(trainer, backend))
+    }
+
+    /// A session of `trainer`, with the heatmap's rows indexed.
+    fn of(trainer: Trainer, backend: Backend) -> TrainSession {
+        let max_level = trainer.curriculum().max_level;
+        let mut rows = Vec::new();
+        let mut row_of = vec![HashMap::new(); max_level + 1];
+        for (level, index) in row_of.iter_mut().enumerate().skip(1) {
+            for task in trainer.tasks(level) {
+                index.insert(task.clone(), rows.len());
+                rows.push(HeatTask {
+                    task: task.clone(),
+                    level,
+                });
+            }
+        }
+        TrainSession {
+            trainer,
+            backend,
+            rows,
+            row_of,
+        }
     }
 
     /// A run resumed from [`TrainSession::checkpoint`]'s bytes (a file the page saved) on
@@ -132,7 +161,7 @@ impl TrainSession {
         backend: Backend,
     ) -> Result<TrainSession, String> {
         let trainer = Trainer::from_checkpoint_on(bytes, device).map_err(|e| e.to_string())?;
-        Ok(TrainSession { trainer, backend })
+        Ok(TrainSession::of(trainer, backend))
     }
 
     /// One rollout and PPO update (and a curriculum test when due). After the step budget
@@ -177,41 +206,45 @@ impl TrainSession {
 
     /// Every task × every test so far (a resumed run keeps its tests).
     pub fn heatmap(&self) -> Heatmap {
-        let max_level = self.trainer.curriculum().max_level;
-        let tasks: Vec<HeatTask> = (1..=max_level)
-            .flat_map(|level| {
-                self.trainer.tasks(level).iter().map(move |task| HeatTask {
-                    task: task.clone(),
-                    level,
-                })
-            })
-            .collect();
-        let tests = self
-            .trainer
-            .curriculum()
-            .history
-            .iter()
-            .map(|record| HeatTest {
-                update: record.update,
-                env_steps: record.env_steps,
-                level: record.level,
-                success: tasks
-                    .iter()
-                    .map(|row| {
-                        record
-                            .tasks
-                            .iter()
-                            .find(|r| r.level == row.level && r.task == row.task)
-                            .map(|r| r.success)
-                    })
-                    .collect(),
-            })
-            .collect();
         Heatmap {
-            tasks,
-            tests,
+            tasks: self.rows.clone(),
+            tests: self.heat_tests_from(0),
             tasks_per_level: self.trainer.config().test_tasks_per_level(),
         }
+    }
+
+    /// The heatmap's columns of the tests from the `first` on (what a page that has the first
+    /// `first` columns lacks), each filled in one pass over the tasks the test ran.
+    pub fn heat_tests_from(&self, first: usize) -> Vec<HeatTest> {
+        let history = &self.trainer.curriculum().history;
+        history
+            .get(first..)
+            .unwrap_or_default()
+            .iter()
+            .map(|record| {
+                let mut success = vec![None; self.rows.len()];
+                for r in &record.tasks {
+                    if let Some(&row) = self
+                        .row_of
+                        .get(r.level)
+                        .and_then(|index| index.get(&r.task))
+                    {
+                        success[row] = Some(r.success);
+                    }
+                }
+                HeatTest {
+                    update: record.update,
+                    env_steps: record.env_steps,
+                    level: record.level,
+                    success,
+                }
+            })
+            .collect()
+    }
+
+    /// How many tests the run has had (the heatmap's columns).
+    pub fn heat_test_count(&self) -> usize {
+        self.trainer.curriculum().history.len()
     }
 }
 
@@ -243,6 +276,11 @@ pub(crate) mod tests {
         assert!(second.metrics.tests.is_some());
         let h = s.heatmap();
         assert_eq!(h.tests.len(), 1);
+        // The page gets each new column once: the columns from n on are the heatmap's.
+        assert_eq!(s.heat_test_count(), 1);
+        assert_eq!(s.heat_tests_from(0), h.tests);
+        assert!(s.heat_tests_from(1).is_empty());
+        assert!(s.heat_tests_from(5).is_empty(), "past the end: none");
         let column = &h.tests[0];
         assert_eq!(column.success.len(), h.tasks.len());
         // Level 1 is tested, the levels above are not.

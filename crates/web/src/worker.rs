@@ -4,7 +4,7 @@
 //! Every method that can fail resolves to `{ok: false, error: {message}}` and changes nothing;
 //! a second call while a step is running resolves to an error instead of blocking.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use burn::tensor::Device;
@@ -69,6 +69,8 @@ fn ready(session: &TrainSession) -> Ready {
 #[wasm_bindgen]
 pub struct Training {
     session: Rc<RefCell<TrainSession>>,
+    /// How many heatmap columns the page has: a step sends only the newer ones.
+    columns_sent: Rc<Cell<usize>>,
 }
 
 /// Why a call found the session busy.
@@ -103,10 +105,11 @@ impl Training {
         })
     }
 
-    /// One update: resolves to `{ok: true, metrics, done, info, heatmap}` or `{ok: false,
-    /// error}`.
+    /// One update: resolves to `{ok: true, metrics, done, info, new_tests}` (`new_tests`: the
+    /// heatmap columns the page does not have yet) or `{ok: false, error}`.
     pub fn step(&self) -> Promise {
         let session = self.session.clone();
+        let columns_sent = self.columns_sent.clone();
         future_to_promise(async move {
             let Ok(mut s) = session.try_borrow_mut() else {
                 return Ok(result_js::<()>(Err(BUSY.to_owned())));
@@ -115,12 +118,17 @@ impl Training {
             struct Stepped {
                 #[serde(flatten)]
                 progress: crate::train::Progress,
-                #[serde(flatten)]
-                ready: Ready,
+                info: crate::train::SessionInfo,
+                new_tests: Vec<crate::train::HeatTest>,
             }
-            let result = s.step().await.map(|progress| Stepped {
-                progress,
-                ready: ready(&s),
+            let result = s.step().await.map(|progress| {
+                let new_tests = s.heat_tests_from(columns_sent.get());
+                columns_sent.set(s.heat_test_count());
+                Stepped {
+                    progress,
+                    info: s.info(),
+                    new_tests,
+                }
             });
             Ok(result_js(result))
         })
@@ -146,6 +154,7 @@ impl Training {
             return result_js::<()>(Err(BUSY.to_owned()));
         };
         s.set_total_steps(total_steps.max(0.0) as u64);
+        self.columns_sent.set(s.heat_test_count());
         result_js(Ok(ready(&s)))
     }
 }
@@ -160,6 +169,7 @@ fn wrap(made: Result<TrainSession, String>) -> JsValue {
                 value: ready(&session),
             });
             let training = Training {
+                columns_sent: Rc::new(Cell::new(session.heat_test_count())),
                 session: Rc::new(RefCell::new(session)),
             };
             let _ = js_sys::Reflect::set(&value, &JsValue::from_str("training"), &training.into());
