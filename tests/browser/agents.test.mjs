@@ -127,6 +127,10 @@ test('a lesson\'s link sets the page up afresh and sets the agent going', async 
     .find((a) => a.proposition === 'check_letter_left').spec.d === 2.5, null, { timeout: SHOW_MS });
   assert.deepEqual(await spec(), { kind: 'area', d: 2.5, theta_deg: 0, r_d: 1 });
   await page.waitForFunction(() => window.siamsWorld.policyRunning(), null, { timeout: 30_000 });
+  // The nav2 lesson: its shipped agent.
+  await page.getByTestId('lesson-link').filter({ hasText: 'two places' }).click();
+  await page.getByTestId('world-policy-about').filter({ hasText: /^Trained on: nav2, seed 1, 4\.0 M steps, curriculum level 6 of 6 \(passed\)\. Success on fresh specs: 0\.9\d\d over 1956 tasks/ })
+    .waitFor({ timeout: 30_000 });
   // A training lesson fills the form.
   await page.getByTestId('world-policy-run').click();
   await page.getByTestId('lesson-link').filter({ hasText: 'without' }).click();
