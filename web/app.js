@@ -13,21 +13,6 @@ import { renderTree } from './tree.js';
 import { startTraining } from './train.js';
 import { startWorld } from './world.js';
 
-/** Formulas from the paper, and one in LTL2Action's prefix form. */
-const PRESETS = [
-  ['Arm: read the meter, then check the rusty valve', 'F(read_meter & F check_rust_valve)'],
-  ['Navigation: the red box, then the left letter', 'F(reach_redbox & F check_letter_left)'],
-  [
-    'Navigation: blue box, left letter, red box, right letter',
-    'F(reach_bluebox & F(check_letter_left & F(reach_redbox & F check_letter_right)))',
-  ],
-  ['Navigation: avoid the left letter until the blue box', '!check_letter_left U reach_bluebox'],
-  ['Navigation: never the red box, eventually the right letter', 'G !reach_redbox & F check_letter_right'],
-  [
-    'Prefix form (LTL2Action): the red box, and no left letter before the blue box',
-    '["and", ["eventually", "reach_redbox"], ["until", ["not", "check_letter_left"], "reach_bluebox"]]',
-  ],
-];
 
 /** How often the address follows the page's state at most (ms). */
 const LINK_MS = 250;
@@ -84,6 +69,9 @@ function start(api) {
   let worldFormula = null; // the world's formula now (its `siams-world` events)
   let linkTimer = 0; // a pending write of the link
 
+  // The presets come from crates/web (presentation.rs): formulas from the paper, and one in
+  // LTL2Action's prefix form.
+  const PRESETS = guard(() => api.presets(), []).map(({ label, formula }) => [label, formula]);
   for (const [label, formula] of PRESETS) {
     const option = document.createElement('option');
     option.value = formula;

@@ -12,16 +12,6 @@ import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
 
-/** The spec fields of each spec kind, in the order the table shows them. */
-const FIELDS = {
-  area: [['d', 'd (m)', 0.1], ['theta_deg', 'θ (°)', 1], ['r_d', 'r_d (m)', 0.1]],
-  cone: [['d', 'd (m)', 0.01], ['r_c', 'r_c (m)', 0.01], ['theta_deg', 'θ (°)', 5], ['r_d', 'r_d (m)', 0.01]],
-  reach: [['distance', 'distance (m)', 0.05]],
-};
-
-/** The ranges object of `state.ranges` that holds `kind`'s fields. */
-const RANGE_KEY = { area: 'area', cone: 'cone', reach: 'reach' };
-
 /** The running policy's speeds: a step every `ms`, or (`null`) as many as a frame holds. */
 const POLICY_SPEEDS = {
   slow: { ms: 500 },
@@ -38,9 +28,6 @@ const FRAME_BUDGET_MS = 12;
 
 /** The largest episode seed the seed field takes (its `max`). */
 const MAX_SEED = 0xffffffff;
-
-/** Colours of the detectable areas, by proposition index (as the native top view). */
-const AREA_COLOURS = ['#78c878', '#e69650', '#9696eb', '#dc78c8', '#6ec8d2', '#d2c864'];
 
 const STATUS_TEXT = {
   pending: 'pending',
@@ -126,7 +113,7 @@ export function startWorld(api) {
       g.lineWidth = 4;
       g.strokeRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
     }
-    state.areas.forEach((a, i) => drawArea(g, t, a, AREA_COLOURS[i % AREA_COLOURS.length]));
+    for (const a of state.areas) drawArea(g, t, a, a.colour);
     for (const l of state.landmarks) drawLandmark(g, t, l);
     drawAgent(g, t);
   }
@@ -190,7 +177,7 @@ export function startWorld(api) {
     g.save();
     if (state.env === 'nav') {
       g.beginPath();
-      g.arc(cx, cy, 0.4 * t.scale, 0, 2 * Math.PI);
+      g.arc(cx, cy, state.agent_radius * t.scale, 0, 2 * Math.PI);
       g.fillStyle = '#f0c828';
       g.fill();
       g.strokeStyle = '#202020';
@@ -250,9 +237,7 @@ export function startWorld(api) {
     }
     $('world-paper-ranges').checked = state.paper_ranges;
     $('arm-view-figure').hidden = state.env !== 'arm';
-    $('world-keys').textContent = state.env === 'nav'
-      ? '← / → turn 30°, ↑ forward 0.5 m'
-      : 'W / S forward / back, A / D left / right, Q / E up / down (2 cm a step)';
+    $('world-keys').textContent = state.key_help;
   }
 
   /** Shows every spec's values; `force` overwrites the focused field too (after an edit). */
@@ -267,7 +252,7 @@ export function startWorld(api) {
       const tr = body.children[i];
       tr.classList.toggle('next', a.is_next);
       tr.classList.toggle('holds', a.holds);
-      const ranges = state.ranges[RANGE_KEY[a.spec.kind]];
+      const ranges = state.ranges[a.spec.kind];
       for (const input of tr.querySelectorAll('input')) {
         const field = input.dataset.field;
         const range = ranges[field];
@@ -291,7 +276,7 @@ export function startWorld(api) {
     kind.textContent = a.spec.kind;
     const fields = document.createElement('td');
     fields.className = 'spec-fields';
-    for (const [field, label, step] of FIELDS[a.spec.kind]) {
+    for (const { name: field, label, step } of a.fields) {
       const l = document.createElement('label');
       const input = document.createElement('input');
       input.type = 'number';
@@ -626,7 +611,7 @@ export function startWorld(api) {
     if ($('world-policy-greedy').checked) fields.push(['greedy', '1']);
     if (policyTimer !== null) fields.push(['run', '1']);
     for (const a of state.areas) {
-      const values = FIELDS[a.spec.kind].map(([field]) => String(shortestF32(a.spec[field])));
+      const values = a.fields.map(({ name }) => String(shortestF32(a.spec[name])));
       fields.push([`spec.${a.proposition}`, values.join(',')]);
     }
     return fields;
@@ -686,7 +671,7 @@ export function startWorld(api) {
         notes.push(`${key}: ${proposition} is not a proposition of ${state.scenario}`);
         continue;
       }
-      const names = FIELDS[area.spec.kind].map(([field]) => field);
+      const names = area.fields.map(({ name }) => name);
       const values = text.split(',').map((v) => (v.trim() === '' ? NaN : Number(v)));
       if (values.length !== names.length) {
         notes.push(`${key} = ${text}: a ${area.spec.kind} spec has ${names.length} values (${names.join(', ')})`);

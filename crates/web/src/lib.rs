@@ -32,6 +32,7 @@
 pub mod analysis;
 pub mod automaton;
 pub mod playground;
+pub mod presentation;
 pub mod trace;
 pub mod train;
 pub mod view3d;
@@ -121,6 +122,12 @@ pub fn memory_bytes() -> f64 {
     #[cfg(not(target_arch = "wasm32"))]
     let pages = 0;
     (pages * 65_536) as f64
+}
+
+/// The playground's preset formulas: `[{label, formula}]`.
+#[wasm_bindgen]
+pub fn presets() -> JsValue {
+    to_js(&presentation::presets())
 }
 
 /// Analyses `text`: `{ok: true, canonical, prefix, co_safe, co_safe_reason, size, depth,

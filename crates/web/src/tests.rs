@@ -4,17 +4,8 @@ use serde_json::{Value, json};
 use siams_ltl::Status;
 
 use crate::analysis::{self, MAX_TEXT_BYTES, NodeKind, TreeNode};
+use crate::presentation::PRESETS;
 use crate::{Session, analyze};
-
-/// The preset formulas of the page (index.html), which must all parse.
-const PRESETS: [&str; 6] = [
-    "F(read_meter & F check_rust_valve)",
-    "F(reach_redbox & F check_letter_left)",
-    "F(reach_bluebox & F(check_letter_left & F(reach_redbox & F check_letter_right)))",
-    "!check_letter_left U reach_bluebox",
-    "G !reach_redbox & F check_letter_right",
-    r#"["and", ["eventually", "reach_redbox"], ["until", ["not", "check_letter_left"], "reach_bluebox"]]"#,
-];
 
 fn count(t: &TreeNode) -> usize {
     1 + t.children.iter().map(count).sum::<usize>()
@@ -63,7 +54,7 @@ fn constants_are_constant_nodes() {
 
 #[test]
 fn presets_parse_and_the_safety_one_is_not_co_safe() {
-    for p in PRESETS {
+    for (_, p) in PRESETS {
         let a = analyze(p)
             .ok()
             .unwrap_or_else(|| panic!("preset {p} does not parse"));
@@ -71,10 +62,10 @@ fn presets_parse_and_the_safety_one_is_not_co_safe() {
         let reparsed = analyze(&a.canonical).ok().unwrap();
         assert_eq!(reparsed.canonical, a.canonical);
     }
-    let a = analyze(PRESETS[4]).ok().unwrap();
+    let a = analyze(PRESETS[4].1).ok().unwrap();
     assert!(!a.co_safe);
     assert!(a.co_safe_reason.contains("`G`"), "{}", a.co_safe_reason);
-    assert!(analyze(PRESETS[3]).ok().unwrap().co_safe);
+    assert!(analyze(PRESETS[3].1).ok().unwrap().co_safe);
 }
 
 #[test]
@@ -337,7 +328,7 @@ fn too_many_propositions_is_a_parse_error() {
 
 #[test]
 fn prefix_form_input_is_accepted() {
-    let a = analyze(PRESETS[5]).ok().unwrap();
+    let a = analyze(PRESETS[5].1).ok().unwrap();
     assert_eq!(
         a.canonical,
         "F reach_redbox & (!check_letter_left U reach_bluebox)"

@@ -23,6 +23,7 @@ use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
 use siams_train::{Agent, PolicyAbout, now_or_never};
 
+use crate::presentation::{SpecField, area_colour, drive_keys, key_help, spec_fields};
 use crate::trace::{EpisodeTrace, TraceView};
 
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
@@ -95,6 +96,10 @@ pub struct AreaState {
     pub is_next: bool,
     /// Whether the proposition held at the last step.
     pub holds: bool,
+    /// The colour it is drawn in (`#rrggbb`, the top view's).
+    pub colour: String,
+    /// Its spec's fields as the spec table shows them.
+    pub fields: Vec<SpecField>,
 }
 
 /// Everything the world view shows.
@@ -138,6 +143,10 @@ pub struct WorldState {
     pub areas: Vec<AreaState>,
     /// The episode's timing diagram (the task's subformulas over the latest steps).
     pub trace: TraceView,
+    /// The keys that drive this world, in words.
+    pub key_help: String,
+    /// The room's agent radius (m), which the map draws; `null` for the arm.
+    pub agent_radius: Option<f32>,
     /// The spec ranges in force.
     pub ranges: SpecRanges,
     /// Whether those are the paper's ranges.
@@ -231,26 +240,13 @@ impl WorldSession {
         self.state()
     }
 
-    /// The action a key stands for in this world (see the module docs), if any.
+    /// The action a key stands for in this world ([`crate::presentation::drive_keys`]), if
+    /// any; letters in either case.
     pub fn action_for_key(&self, key: &str) -> Option<Action> {
-        match (self.env.scenario().world_name(), key) {
-            ("nav", "ArrowLeft") => Some(Action::Discrete(0)),
-            ("nav", "ArrowRight") => Some(Action::Discrete(1)),
-            ("nav", "ArrowUp") => Some(Action::Discrete(2)),
-            ("arm", k) => {
-                let v = match k.to_ascii_lowercase().as_str() {
-                    "w" => [0.0, 1.0, 0.0],
-                    "s" => [0.0, -1.0, 0.0],
-                    "a" => [-1.0, 0.0, 0.0],
-                    "d" => [1.0, 0.0, 0.0],
-                    "q" => [0.0, 0.0, 1.0],
-                    "e" => [0.0, 0.0, -1.0],
-                    _ => return None,
-                };
-                Some(Action::Continuous(v))
-            }
-            _ => None,
-        }
+        drive_keys(self.env.scenario().world_name())
+            .iter()
+            .find(|k| k.key == key || (k.key.len() == 1 && k.key.eq_ignore_ascii_case(key)))
+            .map(|k| k.action)
     }
 
     /// Takes one step with `action`. A bad action, or a step after the episode ended, is an
@@ -451,7 +447,8 @@ impl WorldSession {
             .bindings()
             .iter()
             .zip(env.scenario().symbols())
-            .filter_map(|(b, entry)| {
+            .enumerate()
+            .filter_map(|(index, (b, entry))| {
                 let target = target_of(&b.anchor, &b.spec)?;
                 let (anchor, anchor_direction, planar) = match &b.anchor {
                     Anchor::Planar(a) => (
@@ -481,6 +478,8 @@ impl WorldSession {
                     anchor_direction,
                     is_next: next == Some(b.prop),
                     holds: symbols.contains(b.prop),
+                    colour: area_colour(index),
+                    fields: spec_fields(b.spec.kind()),
                 })
             })
             .collect();
@@ -514,6 +513,9 @@ impl WorldSession {
             landmarks: world.landmarks(),
             areas,
             trace: self.trace.view(),
+            key_help: key_help(env.scenario().world_name()),
+            agent_radius: (env.scenario().world_name() == "nav")
+                .then_some(siams_env::nav::AGENT_RADIUS),
             ranges: *env.ranges(),
             paper_ranges: self.paper_ranges,
         }

@@ -1,0 +1,201 @@
+//! What the page shows that Rust knows: the playground's preset formulas, the keys that drive
+//! each world (with their help text, from the worlds' action constants), the spec fields'
+//! names, labels and steps, and the detectable areas' palette. web/*.js draws these as sent and
+//! restates none of them.
+
+use serde::Serialize;
+use siams_env::{Action, arm, nav};
+use siams_spec::{SpecKind, SymbolSpec};
+
+/// The playground's presets: a label and a formula (one in LTL2Action's prefix form).
+pub const PRESETS: [(&str, &str); 6] = [
+    (
+        "Arm: read the meter, then check the rusty valve",
+        "F(read_meter & F check_rust_valve)",
+    ),
+    (
+        "Navigation: the red box, then the left letter",
+        "F(reach_redbox & F check_letter_left)",
+    ),
+    (
+        "Navigation: blue box, left letter, red box, right letter",
+        "F(reach_bluebox & F(check_letter_left & F(reach_redbox & F check_letter_right)))",
+    ),
+    (
+        "Navigation: avoid the left letter until the blue box",
+        "!check_letter_left U reach_bluebox",
+    ),
+    (
+        "Navigation: never the red box, eventually the right letter",
+        "G !reach_redbox & F check_letter_right",
+    ),
+    (
+        "Prefix form (LTL2Action): the red box, and no left letter before the blue box",
+        r#"["and", ["eventually", "reach_redbox"], ["until", ["not", "check_letter_left"], "reach_bluebox"]]"#,
+    ),
+];
+
+/// A preset as the page lists it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Preset {
+    /// What it is, in words.
+    pub label: &'static str,
+    /// The formula.
+    pub formula: &'static str,
+}
+
+/// The presets, for the page.
+pub fn presets() -> Vec<Preset> {
+    PRESETS
+        .iter()
+        .map(|&(label, formula)| Preset { label, formula })
+        .collect()
+}
+
+/// One key that drives a world: the key (as `KeyboardEvent.key`, letters lower case), what
+/// it does, and the action it takes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveKey {
+    /// The key.
+    pub key: &'static str,
+    /// Its label in the help text.
+    pub label: &'static str,
+    /// The action.
+    pub action: Action,
+}
+
+/// The room's keys: turn left, turn right, forward (its discrete actions 0, 1, 2).
+pub const NAV_KEYS: [DriveKey; 3] = [
+    DriveKey {
+        key: "ArrowLeft",
+        label: "←",
+        action: Action::Discrete(0),
+    },
+    DriveKey {
+        key: "ArrowRight",
+        label: "→",
+        action: Action::Discrete(1),
+    },
+    DriveKey {
+        key: "ArrowUp",
+        label: "↑",
+        action: Action::Discrete(2),
+    },
+];
+
+/// The arm's keys: a full displacement along one axis each.
+pub const ARM_KEYS: [DriveKey; 6] = [
+    DriveKey {
+        key: "w",
+        label: "W",
+        action: Action::Continuous([0.0, 1.0, 0.0]),
+    },
+    DriveKey {
+        key: "s",
+        label: "S",
+        action: Action::Continuous([0.0, -1.0, 0.0]),
+    },
+    DriveKey {
+        key: "a",
+        label: "A",
+        action: Action::Continuous([-1.0, 0.0, 0.0]),
+    },
+    DriveKey {
+        key: "d",
+        label: "D",
+        action: Action::Continuous([1.0, 0.0, 0.0]),
+    },
+    DriveKey {
+        key: "q",
+        label: "Q",
+        action: Action::Continuous([0.0, 0.0, 1.0]),
+    },
+    DriveKey {
+        key: "e",
+        label: "E",
+        action: Action::Continuous([0.0, 0.0, -1.0]),
+    },
+];
+
+/// The keys of `world` (`nav` or `arm`).
+pub fn drive_keys(world: &str) -> &'static [DriveKey] {
+    match world {
+        "nav" => &NAV_KEYS,
+        _ => &ARM_KEYS,
+    }
+}
+
+/// The help text for `world`'s keys, with the sizes of its steps.
+pub fn key_help(world: &str) -> String {
+    match world {
+        "nav" => format!(
+            "← / → turn {}°, ↑ forward {} m",
+            nav::TURN_STEP_DEG,
+            nav::FORWARD_STEP
+        ),
+        _ => format!(
+            "W / S forward / back, A / D left / right, Q / E up / down ({} cm a step)",
+            arm::MAX_DISPLACEMENT * 100.0
+        ),
+    }
+}
+
+/// One field of a spec, as the page's spec table shows it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SpecField {
+    /// The field's name in the spec (`d`, `theta_deg`, …), in [`SymbolSpec::field_names`]
+    /// order.
+    pub name: &'static str,
+    /// Its label with its unit.
+    pub label: &'static str,
+    /// The step of its number field.
+    pub step: f32,
+}
+
+/// The fields of a `kind` spec, in the order the command line and links write them.
+pub fn spec_fields(kind: SpecKind) -> Vec<SpecField> {
+    SymbolSpec::field_names(kind)
+        .split(", ")
+        .map(|name| {
+            let (label, step) = match (kind, name) {
+                (_, "theta_deg") => ("θ (°)", if kind == SpecKind::Cone { 5.0 } else { 1.0 }),
+                (SpecKind::Cone, "d") => ("d (m)", 0.01),
+                (_, "d") => ("d (m)", 0.1),
+                (SpecKind::Cone, "r_d") => ("r_d (m)", 0.01),
+                (_, "r_d") => ("r_d (m)", 0.1),
+                (_, "r_c") => ("r_c (m)", 0.01),
+                _ => ("distance (m)", 0.05),
+            };
+            SpecField { name, label, step }
+        })
+        .collect()
+}
+
+/// The colour of the `index`-th proposition's detectable area (`#rrggbb`), the top view's.
+pub fn area_colour(index: usize) -> String {
+    let [r, g, b] = siams_env::view::AREA_COLOURS[index % siams_env::view::AREA_COLOURS.len()];
+    format!("#{r:02x}{g:02x}{b:02x}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spec_fields_follow_the_specs_field_order() {
+        let names = |kind| spec_fields(kind).iter().map(|f| f.name).collect::<Vec<_>>();
+        assert_eq!(names(SpecKind::Area), ["d", "theta_deg", "r_d"]);
+        assert_eq!(names(SpecKind::Cone), ["d", "r_c", "theta_deg", "r_d"]);
+        assert_eq!(names(SpecKind::Reach), ["distance"]);
+        assert_eq!(spec_fields(SpecKind::Cone)[2].step, 5.0);
+    }
+
+    #[test]
+    fn keys_and_help_come_from_the_worlds() {
+        assert_eq!(key_help("nav"), "← / → turn 30°, ↑ forward 0.5 m");
+        assert!(key_help("arm").contains("(2 cm a step)"));
+        assert_eq!(drive_keys("nav").len(), 3);
+        assert_eq!(area_colour(0), "#78c878");
+        assert_eq!(area_colour(6), area_colour(0));
+    }
+}
