@@ -62,8 +62,7 @@ export function startWorld(api) {
   let seed = 1; // the episode seed in force (the seed field's last valid value)
 
   const frame = document.createElement('canvas');
-  frame.width = 80;
-  frame.height = 60;
+  [frame.width, frame.height] = state.camera_size;
 
   function showError(message) {
     const box = $('world-error');
@@ -103,13 +102,13 @@ export function startWorld(api) {
     const g = map.getContext('2d');
     const t = transform();
     const [x0, y0, x1, y1] = state.bounds;
-    g.fillStyle = '#9cc3e4';
+    g.fillStyle = state.colours.background;
     g.fillRect(0, 0, map.width, map.height);
     const [fx, fy] = t.toCanvas(x0, y1);
-    g.fillStyle = state.env === 'nav' ? '#5c5c60' : '#6e695f';
+    g.fillStyle = state.colours.floor;
     g.fillRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
-    if (state.env === 'nav') {
-      g.strokeStyle = '#b0a896';
+    if (state.colours.wall) {
+      g.strokeStyle = state.colours.wall;
       g.lineWidth = 4;
       g.strokeRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
     }
@@ -178,7 +177,7 @@ export function startWorld(api) {
     if (state.env === 'nav') {
       g.beginPath();
       g.arc(cx, cy, state.agent_radius * t.scale, 0, 2 * Math.PI);
-      g.fillStyle = '#f0c828';
+      g.fillStyle = state.colours.agent;
       g.fill();
       g.strokeStyle = '#202020';
       g.stroke();
@@ -189,7 +188,7 @@ export function startWorld(api) {
       g.lineWidth = 3;
       g.stroke();
     } else {
-      g.fillStyle = '#f0c828';
+      g.fillStyle = state.colours.agent;
       g.fillRect(cx - 5, cy - 5, 10, 10);
       g.strokeStyle = '#202020';
       g.strokeRect(cx - 5, cy - 5, 10, 10);
@@ -203,7 +202,7 @@ export function startWorld(api) {
   function drawCamera() {
     const pixels = guard(() => world.camera_rgba());
     if (!pixels) return;
-    frame.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pixels), 80, 60), 0, 0);
+    frame.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(pixels), ...state.camera_size), 0, 0);
     const g = camera.getContext('2d');
     g.imageSmoothingEnabled = false;
     g.drawImage(frame, 0, 0, camera.width, camera.height);

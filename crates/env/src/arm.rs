@@ -110,11 +110,14 @@ pub const OBJECTS: [Object; 3] = [
     },
 ];
 
-const SKY: Rgb = [200, 205, 210];
-const FLOOR: Rgb = [110, 105, 95];
+/// The sky's colour (the map's background).
+pub const SKY: Rgb = [200, 205, 210];
+/// The floor's colour.
+pub const FLOOR: Rgb = [110, 105, 95];
 const BACK_WALL: Rgb = [160, 165, 150];
 const BASE: Rgb = [60, 60, 70];
-const END_EFFECTOR: Rgb = [240, 200, 40];
+/// The end effector's colour.
+pub const END_EFFECTOR: Rgb = [240, 200, 40];
 
 /// The arm inspection world: the end-effector's position and the static scene.
 #[derive(Clone, Debug)]

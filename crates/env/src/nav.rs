@@ -82,10 +82,14 @@ pub const STATE_LEN: usize = 24;
 
 const RED: Rgb = [200, 40, 40];
 const BLUE: Rgb = [40, 70, 200];
-const WALL: Rgb = [176, 168, 150];
-const FLOOR: Rgb = [92, 92, 96];
-const SKY: Rgb = [150, 190, 225];
-const AGENT: Rgb = [240, 200, 40];
+/// The walls' colour (the page's map draws them in it too).
+pub const WALL: Rgb = [176, 168, 150];
+/// The floor's colour.
+pub const FLOOR: Rgb = [92, 92, 96];
+/// The sky's colour (the map's background).
+pub const SKY: Rgb = [150, 190, 225];
+/// The agent's marker colour.
+pub const AGENT: Rgb = [240, 200, 40];
 
 /// The navigation room: the agent's position and heading, and the static scene.
 #[derive(Clone, Debug)]

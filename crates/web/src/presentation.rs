@@ -171,10 +171,44 @@ pub fn spec_fields(kind: SpecKind) -> Vec<SpecField> {
         .collect()
 }
 
+/// The colours the page's map draws a world in (`#rrggbb`), the worlds' own.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MapColours {
+    /// Around the world.
+    pub background: String,
+    /// The floor.
+    pub floor: String,
+    /// The walls' outline (`null` for the arm, which has none around it).
+    pub wall: Option<String>,
+    /// The agent (or end effector).
+    pub agent: String,
+}
+
+/// `world`'s map colours.
+pub fn map_colours(world: &str) -> MapColours {
+    match world {
+        "nav" => MapColours {
+            background: hex(nav::SKY),
+            floor: hex(nav::FLOOR),
+            wall: Some(hex(nav::WALL)),
+            agent: hex(nav::AGENT),
+        },
+        _ => MapColours {
+            background: hex(arm::SKY),
+            floor: hex(arm::FLOOR),
+            wall: None,
+            agent: hex(arm::END_EFFECTOR),
+        },
+    }
+}
+
+fn hex([r, g, b]: [u8; 3]) -> String {
+    format!("#{r:02x}{g:02x}{b:02x}")
+}
+
 /// The colour of the `index`-th proposition's detectable area (`#rrggbb`), the top view's.
 pub fn area_colour(index: usize) -> String {
-    let [r, g, b] = siams_env::view::AREA_COLOURS[index % siams_env::view::AREA_COLOURS.len()];
-    format!("#{r:02x}{g:02x}{b:02x}")
+    hex(siams_env::view::AREA_COLOURS[index % siams_env::view::AREA_COLOURS.len()])
 }
 
 #[cfg(test)]
@@ -197,5 +231,11 @@ mod tests {
         assert_eq!(drive_keys("nav").len(), 3);
         assert_eq!(area_colour(0), "#78c878");
         assert_eq!(area_colour(6), area_colour(0));
+        let room = map_colours("nav");
+        assert_eq!(
+            (room.floor.as_str(), room.wall.as_deref()),
+            ("#5c5c60", Some("#b0a896"))
+        );
+        assert_eq!(map_colours("arm").wall, None);
     }
 }

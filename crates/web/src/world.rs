@@ -23,7 +23,9 @@ use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
 use siams_train::{Agent, PolicyAbout, now_or_never};
 
-use crate::presentation::{SpecField, area_colour, drive_keys, key_help, spec_fields};
+use crate::presentation::{
+    MapColours, SpecField, area_colour, drive_keys, key_help, map_colours, spec_fields,
+};
 use crate::trace::{EpisodeTrace, TraceView};
 
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
@@ -147,6 +149,10 @@ pub struct WorldState {
     pub key_help: String,
     /// The room's agent radius (m), which the map draws; `null` for the arm.
     pub agent_radius: Option<f32>,
+    /// The map's colours.
+    pub colours: MapColours,
+    /// The camera image's size: `[width, height]` (the observation's).
+    pub camera_size: [u32; 2],
     /// The spec ranges in force.
     pub ranges: SpecRanges,
     /// Whether those are the paper's ranges.
@@ -516,6 +522,8 @@ impl WorldSession {
             key_help: key_help(env.scenario().world_name()),
             agent_radius: (env.scenario().world_name() == "nav")
                 .then_some(siams_env::nav::AGENT_RADIUS),
+            colours: map_colours(env.scenario().world_name()),
+            camera_size: [OBS_WIDTH, OBS_HEIGHT],
             ranges: *env.ranges(),
             paper_ranges: self.paper_ranges,
         }
