@@ -151,9 +151,14 @@ function start(api) {
     if (linkTimer) return;
     linkTimer = setTimeout(() => guard(() => {
       linkTimer = 0;
-      const fields = [['f', input.value], ...(world?.linkFields() ?? []), ...(training?.linkFields() ?? [])];
-      history.replaceState(null, '', writeLink(fields) || location.pathname);
+      writeAddress();
     }), LINK_MS);
+  }
+
+  /** Puts the page's state into its address now. */
+  function writeAddress() {
+    const fields = [['f', input.value], ...(world?.linkFields() ?? []), ...(training?.linkFields() ?? [])];
+    history.replaceState(null, '', writeLink(fields) || location.pathname);
   }
 
   function renderProgress() {
@@ -305,8 +310,7 @@ function start(api) {
   $('copy-link').addEventListener('click', () => guard(() => {
     clearTimeout(linkTimer);
     linkTimer = 0;
-    const fields = [['f', input.value], ...world.linkFields(), ...training.linkFields()];
-    history.replaceState(null, '', writeLink(fields) || location.pathname);
+    writeAddress();
     share(location.href, 'Link');
   }));
   $('copy-command').addEventListener('click', () => guard(() => share(world.commandLines(), 'Command')));
