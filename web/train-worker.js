@@ -102,6 +102,24 @@ async function run() {
   post({ type: 'paused', info });
 }
 
+/**
+ * The backend to train on, and why the CPU when `auto` passes over WebGPU: "WebGPU if
+ * available" does not take a software adapter (SwiftShader, or any the browser calls a
+ * fallback), on which burn's kernels run slower than its CPU backend. `webgpu` takes any.
+ *
+ * @returns {Promise<[string, string | undefined]>}
+ */
+async function chooseBackend(asked) {
+  if (asked !== 'auto' || !self.navigator.gpu) return [asked, undefined];
+  const adapter = await self.navigator.gpu.requestAdapter().catch(() => null);
+  const info = adapter?.info ?? {};
+  const name = [info.vendor, info.architecture, info.device, info.description].filter(Boolean).join(' ');
+  if (adapter && (info.isFallbackAdapter || adapter.isFallbackAdapter || /swiftshader|llvmpipe|lavapipe/i.test(name))) {
+    return ['cpu', `the browser's WebGPU adapter is a software one (${name || 'a fallback adapter'}), slower than the CPU; choose WebGPU to use it anyway`];
+  }
+  return [asked, undefined];
+}
+
 /** Starts the training loop beside the message queue, unless it runs already. */
 function start() {
   if (running) return;
@@ -116,12 +134,16 @@ function start() {
 async function handle(message) {
   await started;
   switch (message.type) {
-    case 'create':
-      await adopt(await Training.create(JSON.stringify(message.config), message.backend));
+    case 'create': {
+      const [backend, reason] = await chooseBackend(message.backend);
+      await adopt(await Training.create(JSON.stringify(message.config), backend, reason));
       if (message.run && training) start();
       return undefined;
-    case 'resume':
-      return adopt(await Training.resume(message.bytes, message.backend));
+    }
+    case 'resume': {
+      const [backend, reason] = await chooseBackend(message.backend);
+      return adopt(await Training.resume(message.bytes, backend, reason));
+    }
     case 'run':
       if (!training) return fail('there is no run to start');
       start();

@@ -105,11 +105,22 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   await page.close();
 });
 
-test('WebGPU: with an adapter the worker trains on burn\'s WebGPU backend and saves', async () => {
+test('WebGPU: a software adapter is passed over unless asked for; asked for, the worker trains on it and saves', async () => {
   const gpu = await launch({ webgpu: true });
   try {
     const { page, errors } = await openPage(gpu);
     await fillForm(page, { ...SMALL, 'train-envs': 2, 'train-steps': 16, 'train-minibatch': 32, 'train-epochs': 1, 'train-test-every': 0 });
+    // The adapter here is SwiftShader's: "WebGPU if available" passes it over for the CPU, and
+    // says so.
+    await page.getByTestId('train-start').click();
+    await waitTrain(page, (s) => s.points >= 1);
+    assert.equal((await trainState(page)).backend.kind, 'cpu');
+    assert.match(await page.getByTestId('train-backend-reason').textContent(), /software one \(google swiftshader\)/);
+    await page.getByTestId('train-pause').click();
+    await waitTrain(page, (s) => !s.running, null, 60_000);
+    await page.getByTestId('train-reset').click();
+    // Asked for by name, WebGPU takes it.
+    await page.getByTestId('train-backend').selectOption('webgpu');
     await page.getByTestId('train-start').click();
     await waitTrain(page, (s) => s.points >= 2);
     const s = await trainState(page);

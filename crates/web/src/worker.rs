@@ -17,10 +17,11 @@ use crate::train::{Backend, TrainSession};
 use crate::{Done, result_js, to_js};
 
 /// The device for `backend` (`auto`/`webgpu`: burn's wgpu runtime on the browser's WebGPU
-/// adapter, falling back to the CPU with the reason; `cpu`: burn flex).
-async fn device_for(backend: &str) -> Result<(Device, Backend), String> {
+/// adapter, falling back to the CPU with the reason; `cpu`: burn flex, with `reason` saying why
+/// when the worker chose it for `auto`).
+async fn device_for(backend: &str, reason: Option<String>) -> Result<(Device, Backend), String> {
     match backend {
-        "cpu" => Ok((Device::flex(), Backend::cpu(None))),
+        "cpu" => Ok((Device::flex(), Backend::cpu(reason))),
         "auto" | "webgpu" => Ok(webgpu_or_cpu().await),
         other => Err(format!(
             "there is no backend `{other}`: use auto, webgpu or cpu"
@@ -82,10 +83,11 @@ const BUSY: &str = "the trainer is busy with another call";
 #[wasm_bindgen]
 impl Training {
     /// A new run: `config` is a `TrainConfig` as JSON, `backend` is `auto`, `webgpu` or
-    /// `cpu`. Resolves to `{ok: true, training, info, heatmap}` or `{ok: false, error}`.
-    pub fn create(config: String, backend: String) -> Promise {
+    /// `cpu`, and `reason` why the CPU, when it stands in for `auto`. Resolves to `{ok: true,
+    /// training, info, heatmap}` or `{ok: false, error}`.
+    pub fn create(config: String, backend: String, reason: Option<String>) -> Promise {
         future_to_promise(async move {
-            let made = match device_for(&backend).await {
+            let made = match device_for(&backend, reason).await {
                 Ok((device, backend)) => TrainSession::new(&config, device, backend),
                 Err(e) => Err(e),
             };
@@ -95,9 +97,9 @@ impl Training {
 
     /// A run resumed from a checkpoint file's bytes on `backend`; resolves as
     /// [`Training::create`].
-    pub fn resume(bytes: Vec<u8>, backend: String) -> Promise {
+    pub fn resume(bytes: Vec<u8>, backend: String, reason: Option<String>) -> Promise {
         future_to_promise(async move {
-            let made = match device_for(&backend).await {
+            let made = match device_for(&backend, reason).await {
                 Ok((device, backend)) => TrainSession::from_checkpoint(&bytes, device, backend),
                 Err(e) => Err(e),
             };
