@@ -14,8 +14,11 @@ const MARGIN = 30;
 /** Longest formula or guard text drawn in full; longer ones are cut, with the whole as a tooltip. */
 const MAX_TEXT = 23;
 
-/** Where along an edge its guard is written (0 at the source, 1 at the target). */
-const LABEL_AT = 0.3;
+/**
+ * Where along an edge its guard is written (0 at the source, 1 at the target): the edges
+ * leaving one state take these in turn, so their guards do not sit on top of each other.
+ */
+const LABEL_AT = [0.25, 0.45, 0.65];
 
 function el(name, attrs = {}, text = null) {
   const node = document.createElementNS(SVG, name);
@@ -54,6 +57,7 @@ export function drawAutomaton(container, view) {
   });
 
   const edges = el('g', { class: 'edges' });
+  const leaving = new Map(); // state → how many of its edges have been drawn
   for (const e of view.edges) {
     const [x1, y1] = centre[e.from];
     const [x2, y2] = centre[e.to];
@@ -75,8 +79,10 @@ export function drawAutomaton(container, view) {
       const bend = forward ? 0 : 40;
       const [cx, cy] = [(sx + tx) / 2 + bend, (sy + ty) / 2];
       path = `M ${sx} ${sy} Q ${cx} ${cy} ${tx} ${ty}`;
-      // The guard near the source, where edges leaving one box are still apart.
-      const t = LABEL_AT;
+      // The k-th edge leaving a state writes its guard at the k-th place along it.
+      const k = leaving.get(e.from) ?? 0;
+      leaving.set(e.from, k + 1);
+      const t = LABEL_AT[k % LABEL_AT.length];
       const at = (a, c, b) => (1 - t) * (1 - t) * a + 2 * (1 - t) * t * c + t * t * b;
       label = [at(sx, cx, tx), at(sy, cy, ty) - 4];
     }
