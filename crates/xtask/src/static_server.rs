@@ -1,24 +1,33 @@
-//! A small static file server (std only) for the built page: `GET`/`HEAD` of files under one
-//! folder, a Content-Type from the file's extension (`application/wasm` for `.wasm`, which
+//! A small static file server for the built page: `GET`/`HEAD` of files under one folder, a
+//! Content-Type from the file's extension (`application/wasm` for `.wasm`, which
 //! `WebAssembly.instantiateStreaming` requires), 404 for anything missing, and no way out of
-//! the folder. Each connection gets a thread and is closed after one response.
+//! the folder. Text and wasm go gzipped to a client that accepts it (compressed once per file
+//! version and kept); every file has an ETag (its size and modification time), so a reload
+//! that still has it gets `304 Not Modified` instead of the 43 MB module again. Each connection
+//! gets a thread and is closed after one response.
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, BufWriter, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::path::{Component, Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, UNIX_EPOCH};
 
 use anyhow::{Context, Result, anyhow};
+use flate2::Compression;
+use flate2::write::GzEncoder;
 
 /// The longest request head (request line and headers) read before answering 400.
 const MAX_HEAD_BYTES: usize = 16 * 1024;
 
 /// How long a connection may sit idle before it is dropped.
 const IO_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// The gzipped bodies made so far, by file and ETag (a changed file gets a new one).
+type GzipCache = Mutex<HashMap<(PathBuf, String), Arc<Vec<u8>>>>;
 
 /// A static file server running on a background thread; stopped by [`StaticServer::stop`] or
 /// when dropped.
@@ -98,17 +107,19 @@ impl Drop for StaticServer {
 
 /// Accepts connections until `stop` is set, one thread per connection.
 fn accept_loop(listener: &TcpListener, root: &Arc<PathBuf>, stop: &AtomicBool) {
+    let gzipped: Arc<GzipCache> = Arc::default();
     for stream in listener.incoming() {
         if stop.load(Ordering::SeqCst) {
             break;
         }
         let Ok(stream) = stream else { continue };
         let root = Arc::clone(root);
+        let gzipped = Arc::clone(&gzipped);
         let spawned = std::thread::Builder::new()
             .name("static-conn".into())
             .spawn(move || {
                 // A client that hangs up mid-response is not our problem.
-                let _ = handle(stream, &root);
+                let _ = handle(stream, &root, &gzipped);
             });
         if let Err(err) = spawned {
             eprintln!("static server: cannot start a connection thread: {err}");
@@ -117,14 +128,15 @@ fn accept_loop(listener: &TcpListener, root: &Arc<PathBuf>, stop: &AtomicBool) {
 }
 
 /// Reads one request from `stream` and answers it.
-fn handle(stream: TcpStream, root: &Path) -> io::Result<()> {
+fn handle(stream: TcpStream, root: &Path, gzipped: &GzipCache) -> io::Result<()> {
     stream.set_read_timeout(Some(IO_TIMEOUT))?;
     stream.set_write_timeout(Some(IO_TIMEOUT))?;
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut out = BufWriter::new(stream);
-    let request_line = read_head(&mut reader)?;
-    let mut parts = request_line
-        .as_deref()
+    let head = read_head(&mut reader)?;
+    let mut parts = head
+        .as_ref()
+        .map(|h| h.request_line.as_str())
         .unwrap_or_default()
         .split_whitespace();
     let (Some(method), Some(target)) = (parts.next(), parts.next()) else {
@@ -149,18 +161,88 @@ fn handle(stream: TcpStream, root: &Path) -> io::Result<()> {
         eprintln!("static server: 404 {target}");
         return respond_text(&mut out, 404, "Not Found", "not found\n", with_body);
     };
+    let head = head.unwrap_or_default();
     let mut file = File::open(&path)?;
-    let length = file.metadata()?.len();
+    let metadata = file.metadata()?;
+    let etag = etag(&metadata);
+    // `no-cache`: the browser keeps the file but asks each time whether it changed.
+    let validators = format!("ETag: {etag}\r\nCache-Control: no-cache\r\n");
+    if head
+        .header("if-none-match")
+        .is_some_and(|tags| tags.split(',').any(|t| t.trim() == etag))
+    {
+        write!(
+            out,
+            "HTTP/1.1 304 Not Modified\r\n{validators}Connection: close\r\n\r\n"
+        )?;
+        return out.flush();
+    }
+    let gzip = compressible(&path)
+        && head
+            .header("accept-encoding")
+            .is_some_and(|codings| codings.split(',').any(|c| c.trim().starts_with("gzip")));
+    let kind = content_type(&path);
+    if gzip {
+        let body = gzipped_body(gzipped, &path, &etag, &mut file)?;
+        write!(
+            out,
+            "HTTP/1.1 200 OK\r\nContent-Type: {kind}\r\nContent-Encoding: gzip\r\n\
+             Vary: Accept-Encoding\r\nContent-Length: {}\r\n{validators}Connection: close\r\n\r\n",
+            body.len()
+        )?;
+        if with_body {
+            out.write_all(&body)?;
+        }
+        return out.flush();
+    }
     write!(
         out,
-        "HTTP/1.1 200 OK\r\nContent-Type: {}\r\nContent-Length: {length}\r\n\
-         Cache-Control: no-store\r\nConnection: close\r\n\r\n",
-        content_type(&path)
+        "HTTP/1.1 200 OK\r\nContent-Type: {kind}\r\nContent-Length: {}\r\n\
+         Vary: Accept-Encoding\r\n{validators}Connection: close\r\n\r\n",
+        metadata.len()
     )?;
     if with_body {
         io::copy(&mut file, &mut out)?;
     }
     out.flush()
+}
+
+/// A file version's validator: its size and modification time.
+fn etag(metadata: &std::fs::Metadata) -> String {
+    let modified = metadata
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos());
+    format!("\"{:x}-{modified:x}\"", metadata.len())
+}
+
+/// Whether a file is worth gzipping (text and wasm; images are compressed already).
+fn compressible(path: &Path) -> bool {
+    !matches!(
+        content_type(path),
+        "image/png" | "image/x-icon" | "application/octet-stream"
+    )
+}
+
+/// `file` gzipped, made once per file version and kept in `cache`.
+fn gzipped_body(
+    cache: &GzipCache,
+    path: &Path,
+    etag: &str,
+    file: &mut File,
+) -> io::Result<Arc<Vec<u8>>> {
+    let key = (path.to_path_buf(), etag.to_owned());
+    if let Some(body) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return Ok(body);
+    }
+    let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
+    io::copy(file, &mut encoder)?;
+    let body = Arc::new(encoder.finish()?);
+    if let Ok(mut c) = cache.lock() {
+        c.insert(key, Arc::clone(&body));
+    }
+    Ok(body)
 }
 
 /// Closes a connection whose request was refused unread: stops writing, then reads (and drops)
@@ -174,10 +256,26 @@ fn close_after_error(out: BufWriter<TcpStream>, mut reader: impl Read) -> io::Re
     Ok(())
 }
 
-/// Reads the request head and returns its first line, or `None` when it is malformed or longer
-/// than [`MAX_HEAD_BYTES`]. The headers themselves are not needed.
-fn read_head(reader: &mut impl BufRead) -> io::Result<Option<String>> {
-    let mut first: Option<String> = None;
+/// A request's head: its first line and its headers (names in lower case).
+#[derive(Debug, Default)]
+struct Head {
+    request_line: String,
+    headers: Vec<(String, String)>,
+}
+
+impl Head {
+    /// The value of header `name` (lower case), if given.
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+/// Reads the request head, or `None` when it is malformed or longer than [`MAX_HEAD_BYTES`].
+fn read_head(reader: &mut impl BufRead) -> io::Result<Option<Head>> {
+    let mut head: Option<Head> = None;
     let mut total = 0;
     loop {
         let mut line = String::new();
@@ -191,10 +289,21 @@ fn read_head(reader: &mut impl BufRead) -> io::Result<Option<String>> {
         }
         let line = line.trim_end_matches(['\r', '\n']);
         if line.is_empty() {
-            return Ok(first);
+            return Ok(head);
         }
-        if first.is_none() {
-            first = Some(line.to_owned());
+        match &mut head {
+            None => {
+                head = Some(Head {
+                    request_line: line.to_owned(),
+                    headers: Vec::new(),
+                });
+            }
+            Some(h) => {
+                if let Some((name, value)) = line.split_once(':') {
+                    h.headers
+                        .push((name.trim().to_ascii_lowercase(), value.trim().to_owned()));
+                }
+            }
         }
     }
 }
@@ -327,6 +436,69 @@ mod tests {
 
     fn get(server: &StaticServer, path: &str) -> Result<String> {
         fetch(server, &format!("GET {path} HTTP/1.1\r\nHost: x\r\n\r\n"))
+    }
+
+    /// The raw response (head and body bytes) to `request`.
+    fn fetch_bytes(server: &StaticServer, request: &str) -> Result<(String, Vec<u8>)> {
+        let mut stream = TcpStream::connect(server.addr)?;
+        stream.write_all(request.as_bytes())?;
+        let mut response = Vec::new();
+        stream.read_to_end(&mut response)?;
+        let split = response
+            .windows(4)
+            .position(|w| w == b"\r\n\r\n")
+            .context("no end of head")?;
+        let head = String::from_utf8(response[..split].to_vec())?;
+        Ok((head, response[split + 4..].to_vec()))
+    }
+
+    #[test]
+    fn gzips_for_clients_that_accept_it_and_revalidates_with_etags() -> Result<()> {
+        use flate2::read::GzDecoder;
+        let site = Site::new("gzip")?;
+        let script = "console.log('siams');\n".repeat(200);
+        std::fs::write(site.root()?.join("big.js"), &script)?;
+        let server = StaticServer::start(&site.root()?, "127.0.0.1:0")?;
+        let ask = |extra: &str| {
+            fetch_bytes(
+                &server,
+                &format!("GET /big.js HTTP/1.1\r\nHost: x\r\n{extra}\r\n"),
+            )
+        };
+        let (head, body) = ask("Accept-Encoding: gzip, deflate, br\r\n")?;
+        assert!(head.contains("Content-Encoding: gzip\r\n"), "{head}");
+        assert!(head.contains("Vary: Accept-Encoding\r\n"));
+        assert!(body.len() < script.len() / 10, "{} bytes", body.len());
+        let mut plain = String::new();
+        GzDecoder::new(body.as_slice()).read_to_string(&mut plain)?;
+        assert_eq!(plain, script);
+        // Without Accept-Encoding: the file as it is.
+        let (head, body) = ask("")?;
+        assert!(!head.contains("Content-Encoding"), "{head}");
+        assert_eq!(body, script.as_bytes());
+        // The ETag: the same for both, and a 304 for a client that has it.
+        let etag = head
+            .lines()
+            .find_map(|l| l.strip_prefix("ETag: "))
+            .context("an ETag")?
+            .to_owned();
+        let (head, body) = ask(&format!("If-None-Match: {etag}\r\n"))?;
+        assert!(head.starts_with("HTTP/1.1 304 Not Modified\r\n"), "{head}");
+        assert!(body.is_empty());
+        assert!(
+            ask("If-None-Match: \"other\"\r\n")?
+                .0
+                .starts_with("HTTP/1.1 200 ")
+        );
+        // Images are sent as they are.
+        std::fs::write(site.root()?.join("i.png"), b"\x89PNG")?;
+        let (head, _) = fetch_bytes(
+            &server,
+            "GET /i.png HTTP/1.1\r\nAccept-Encoding: gzip\r\n\r\n",
+        )?;
+        assert!(!head.contains("Content-Encoding"), "{head}");
+        server.stop();
+        Ok(())
     }
 
     #[test]
