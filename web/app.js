@@ -315,6 +315,8 @@ function start(api) {
   }));
   $('copy-command').addEventListener('click', () => guard(() => share(world.commandLines(), 'Command')));
   $('loading').hidden = true;
+  // For the browser tests and the curious: when the page became ready, in ms since navigation.
+  window.siamsReadyAt = performance.now();
   window.siamsReady = true;
 }
 

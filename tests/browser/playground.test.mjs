@@ -60,6 +60,18 @@ test('the page loads with no console errors and shows the first preset', async (
   await page.close();
 });
 
+test('the page is ready soon after navigation (the figure is printed)', async (t) => {
+  const { page, errors } = await openPage(browser);
+  const readyAt = await page.evaluate(() => window.siamsReadyAt);
+  const wasm = await page.evaluate(() => performance.getEntriesByType('resource')
+    .filter((e) => e.name.endsWith('.wasm'))
+    .map((e) => ({ transferred: e.transferSize, decoded: e.decodedBodySize })));
+  t.diagnostic(`window.siamsReady ${Math.round(readyAt)} ms after navigation; wasm ${JSON.stringify(wasm)}`);
+  assert.ok(readyAt < 10_000, `${readyAt} ms`);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('a valid formula shows its canonical form, prefix form, verdict and tree', async () => {
   const { page, errors } = await openPage(browser);
   await typeFormula(page, '<>(a && F b)');
