@@ -79,6 +79,7 @@ export function startTraining() {
   let history = []; // one entry per update: {update, success, ret, sps, test, testMean}
   let lastMetrics = null; // the latest update's UpdateMetrics
   let pendingSave = false;
+  let loading = false; // a checkpoint file is being read by a worker of its own
 
   function showError(message) {
     const box = $('train-error');
@@ -92,7 +93,9 @@ export function startTraining() {
 
   function renderButtons() {
     const have = info !== null;
-    $('train-start').disabled = running;
+    // While a file loads, Start would go to the run it is about to replace.
+    $('train-start').disabled = running || loading;
+    $('train-load-button').disabled = loading;
     $('train-start').textContent = have ? 'Resume' : 'Start';
     $('train-pause').disabled = !running;
     $('train-reset').disabled = !have && !worker;
@@ -314,9 +317,12 @@ export function startTraining() {
     showError(null);
     const before = $('train-status').textContent;
     setStatus(`loading ${name}…`);
+    loading = true;
+    renderButtons();
     // The file loads in a worker of its own: the current run is replaced only once the file
     // has read as a checkpoint, and stays as it was when it does not.
     const candidate = newWorker((m) => {
+      if (m.type === 'ready' || m.type === 'error') loading = false;
       if (m.type === 'ready') {
         reset();
         worker = candidate;
@@ -327,6 +333,7 @@ export function startTraining() {
         candidate.terminate();
         showError(`${name} did not load: ${m.message}`);
         setStatus(before);
+        renderButtons();
       }
     });
     candidate.postMessage({ type: 'resume', bytes, backend: $('train-backend').value }, [bytes.buffer]);
@@ -392,6 +399,7 @@ export function startTraining() {
   window.siamsTrain = {
     state: () => ({
       running,
+      loading,
       updates: info?.updates ?? 0,
       updatesSeen: history.length,
       points: history.length,

@@ -84,7 +84,10 @@ test('a three-minute training session (slow) keeps the heap bounded and leaves o
   await waitTrain(page, (s) => !s.running, null, 60_000);
   const saved = (await trainState(page)).updates;
   await loadCheckpoint(page, path);
-  await waitTrain(page, (s, n) => s.updates === n && !s.running, saved, 60_000);
+  // Regression: waiting on the updates alone (the paused run had as many) let Start reach
+  // the run the file was about to replace. The loaded run says "ready".
+  await page.getByTestId('train-status').filter({ hasText: /^ready \(/ }).waitFor({ timeout: 60_000 });
+  await waitTrain(page, (s, n) => !s.loading && s.updates === n && !s.running, saved, 60_000);
   await page.getByTestId('train-start').click();
   await waitTrain(page, (s, n) => s.updates > n, saved);
 

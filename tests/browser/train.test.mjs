@@ -191,3 +191,29 @@ test('nav2\'s 1,956 tasks are drawn in bands per level, with a readout per band'
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('while a file loads, Start waits for it (it would reach the run being replaced)', async () => {
+  const { page, errors } = await openPage(browser);
+  await fillForm(page, { ...SMALL, 'train-test-every': 0 });
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.updates >= 2);
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  const path = await saveCheckpoint(page);
+  await loadCheckpoint(page, path);
+  // Until the file has read, Start and Load are off; then the loaded run resumes.
+  const [disabled, loading] = await page.evaluate(() => [
+    document.querySelector('[data-testid="train-start"]').disabled,
+    window.siamsTrain.state().loading,
+  ]);
+  assert.ok(!loading || disabled, 'Start is off while the file loads');
+  await page.getByTestId('train-status').filter({ hasText: /^ready \(/ }).waitFor({ timeout: 60_000 });
+  assert.equal(await page.getByTestId('train-start').isDisabled(), false);
+  const loaded = (await trainState(page)).updates;
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s, n) => s.updates > n, loaded);
+  await page.getByTestId('train-pause').click();
+  await waitTrain(page, (s) => !s.running, null, 60_000);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
