@@ -78,11 +78,13 @@ test('a three-minute training session (slow) keeps the heap bounded and leaves o
   await waitTrain(page, (s) => s.running);
 
   // Save and load: the loaded run replaces the running one, and trains on.
+  // (Paused first, so the file holds the updates the panel shows: a save while running is
+  // taken after the update in flight, and the pause may come an update later.)
   await until(100_000);
-  const path = await saveCheckpoint(page);
   await page.getByTestId('train-pause').click();
   await waitTrain(page, (s) => !s.running, null, 60_000);
   const saved = (await trainState(page)).updates;
+  const path = await saveCheckpoint(page);
   await loadCheckpoint(page, path);
   // Regression: waiting on the updates alone (the paused run had as many) let Start reach
   // the run the file was about to replace. The loaded run says "ready".
