@@ -5,6 +5,7 @@
 // (`siams-scenario` events).
 
 import { drawHeatmap, drawLines, heatmapCell, heatmapNote } from './chart.js';
+import { downloadFile } from './download.js';
 import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
@@ -161,15 +162,9 @@ export function startTraining() {
   }
 
   function download(bytes) {
-    const blob = new Blob([bytes], { type: 'application/octet-stream' });
-    const a = document.createElement('a');
-    a.href = URL.createObjectURL(blob);
     const c = info?.config;
-    a.download = c ? `siams-${c.scenario}-${c.method}-${c.obs}-update${info.updates}.bin` : 'siams.bin';
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+    const name = c ? `siams-${c.scenario}-${c.method}-${c.obs}-update${info.updates}.bin` : 'siams.bin';
+    downloadFile(bytes, name, 'application/octet-stream');
   }
 
   function onMessage(m) {

@@ -6,6 +6,7 @@
 // scenario as `siams-scenario`.
 
 import { describePolicy, shippedPolicy } from './agents.js';
+import { downloadFile } from './download.js';
 import { readNumber } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
@@ -710,14 +711,7 @@ export function startWorld(api) {
   }
 
   $('world-specs-download').addEventListener('click', () => guard(() => {
-    const blob = new Blob([`${JSON.stringify(specFile(), null, 2)}\n`], { type: 'application/json' });
-    const a = document.createElement('a');
-    a.href = URL.createObjectURL(blob);
-    a.download = `siams-specs-${state.scenario}.json`;
-    document.body.append(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(a.href), 10_000);
+    downloadFile(`${JSON.stringify(specFile(), null, 2)}\n`, `siams-specs-${state.scenario}.json`, 'application/json');
   }));
 
   return { linkFields, applyLink, commandLines };

@@ -8,27 +8,7 @@ use crate::*;
 
 /// A tiny state run of nav1 after two updates, as a checkpoint.
 fn checkpoint() -> Vec<u8> {
-    let config = TrainConfig {
-        obs: ObsMode::State,
-        method: Method::Siams,
-        seed: 5,
-        total_steps: Some(64),
-        ppo: PpoConfig {
-            envs: 2,
-            steps: 8,
-            minibatch_size: 8,
-            epochs: 2,
-            ..PpoConfig::default()
-        },
-        test: TestConfig {
-            episodes_per_task: 1,
-            every_updates: 2,
-            parallel: 4,
-            ..TestConfig::default()
-        },
-        ..TrainConfig::default()
-    };
-    let mut t = Trainer::new(config).unwrap();
+    let mut t = Trainer::new(crate::tests::tiny(Method::Siams)).unwrap();
     t.step_blocking().unwrap();
     t.step_blocking().unwrap();
     t.checkpoint_blocking().unwrap()

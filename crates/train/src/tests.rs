@@ -9,7 +9,7 @@ use siams_policy::{GraphBatch, Method, Obs, PolicyInput, onehot_next, spec_tenso
 use crate::checkpoint::{Parts, decode, encode};
 use crate::*;
 
-fn tiny(method: Method) -> TrainConfig {
+pub(crate) fn tiny(method: Method) -> TrainConfig {
     TrainConfig {
         obs: ObsMode::State,
         method,
