@@ -149,13 +149,9 @@ test('the charts are drawn every n-th update when asked, and the choice can chan
   assert.equal(await page.getByTestId('train-draw-every').isDisabled(), false);
   assert.equal(await canvasDigest(page, 'train-chart-return'), blank, 'not drawn before update 25');
   await page.getByTestId('train-draw-every').selectOption('1');
-  await page.waitForFunction((d) => {
-    const c = document.querySelector('[data-testid="train-chart-return"]');
-    const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    let h = 0;
-    for (let i = 0; i < px.length; i += 1) h = (h * 31 + px[i]) >>> 0;
-    return h !== d;
-  }, blank, { timeout: 60_000 });
+  const until = Date.now() + 60_000;
+  while ((await canvasDigest(page, 'train-chart-return')) === blank && Date.now() < until) await page.waitForTimeout(200);
+  assert.notEqual(await canvasDigest(page, 'train-chart-return'), blank, 'drawn once every update is asked for');
   await page.getByTestId('train-pause').click();
   await waitTrain(page, (s) => !s.running, null, 60_000);
   assert.deepEqual(errors, []);
