@@ -6,6 +6,7 @@
 // policy as `siams-policy`.
 
 import { drawAutomaton } from './automaton.js';
+import { startEmbedding } from './embedding.js';
 import { guard } from './guard.js';
 import { renderLessons } from './lessons.js';
 import { linkNote, readLink, writeLink } from './link.js';
@@ -266,6 +267,8 @@ function start(api) {
     worldFormula = event.detail.formula;
     highlightAutomaton();
   }));
+  // Before the world view, which announces its first policy (siams-agent) to it.
+  guard(() => startEmbedding(api));
   const world = guard(() => startWorld(api));
   const training = guard(startTraining);
   /**

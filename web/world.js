@@ -3,7 +3,7 @@
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
 // drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
 // — or with the training panel's latest (`siams-policy` events), and announces a change of
-// scenario as `siams-scenario`.
+// scenario as `siams-scenario` and the policy that drives the agent as `siams-agent`.
 
 import { describePolicy, shippedPolicy } from './agents.js';
 import { downloadFile } from './download.js';
@@ -382,16 +382,24 @@ export function startWorld(api) {
     if (result.ok) {
       const { label, about } = describePolicy(result, origin);
       showPolicy(label, about);
+      announceAgent({ bytes, label: `${label} (${result.scenario})` });
     } else {
       showPolicy(`does not fit this world: ${result.error.message}`);
+      announceAgent(null);
     }
     world.set_policy_greedy($('world-policy-greedy').checked);
     if (!policyInfo) stopPolicy();
     renderPolicyButtons();
   }
 
+  /** Tells the page (the Fig. 5 card) which policy drives the agent: `{bytes, label}` or null. */
+  function announceAgent(agent) {
+    dispatchEvent(new CustomEvent('siams-agent', { detail: agent }));
+  }
+
   function noPolicy(label) {
     policyInfo = null;
+    announceAgent(null);
     showPolicy(label);
     stopPolicy();
   }

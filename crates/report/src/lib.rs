@@ -5,7 +5,9 @@
 //! - [`stats`]: [`Summary`] (n, mean, sample std) over seeds, [`welch_t_test`] and the
 //!   paper's significance [`stars`].
 //! - [`pca`]: [`Pca`], principal components of embeddings by SVD, with a deterministic sign.
-//! - [`figures`]: the curriculum [`Heatmap`] (Fig. 4), learning [`Curves`] and the embedding
+//! - [`colour`]: the categorical [`palette`] and the scatters' continuous codes
+//!   ([`hue_brightness`], [`hue_ramp`]).
+//! - [`figures`] (feature `figures`, on by default): the curriculum [`Heatmap`] (Fig. 4), learning [`Curves`] and the embedding
 //!   scatter [`Scatter3`] (Fig. 5), each written as PNG and SVG through [`Figure`].
 //!
 //! Bad input (empty series, NaN, mismatched lengths) is an error naming the problem, never a
@@ -49,15 +51,19 @@
 
 #![warn(missing_docs)]
 
+pub mod colour;
 mod error;
+#[cfg(feature = "figures")]
 pub mod figures;
 pub mod pca;
 pub mod stats;
 
+pub use colour::{PALETTE, Rgb, hue_brightness, hue_ramp, palette};
 pub use error::ReportError;
+#[cfg(feature = "figures")]
 pub use figures::{
-    CurvePoint, Curves, Figure, Heatmap, HeatmapLevel, PointColour, Rgb, Scatter3, ScatterPlane,
-    ScatterPoint, Series, categorical, hue_brightness, palette,
+    CurvePoint, Curves, Figure, Heatmap, HeatmapLevel, PointColour, Scatter3, ScatterPlane,
+    ScatterPoint, Series, categorical,
 };
 pub use pca::Pca;
 pub use stats::{Summary, WelchTest, stars, welch_t_test};

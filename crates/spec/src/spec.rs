@@ -358,6 +358,21 @@ impl SymbolSpec {
         }
     }
 
+    /// The spec's field values in [`SymbolSpec::field_names`] order: the inverse of
+    /// [`SymbolSpec::from_values`].
+    pub fn values(&self) -> Vec<f32> {
+        match *self {
+            SymbolSpec::Area(AreaSpec { d, theta_deg, r_d }) => vec![d, theta_deg, r_d],
+            SymbolSpec::Cone(ConeSpec {
+                d,
+                r_c,
+                theta_deg,
+                r_d,
+            }) => vec![d, r_c, theta_deg, r_d],
+            SymbolSpec::Reach(ReachSpec { distance }) => vec![distance],
+        }
+    }
+
     /// The spec's kind.
     pub fn kind(&self) -> SpecKind {
         match self {
@@ -587,6 +602,24 @@ mod tests {
 
     fn close3(a: Vec3, b: Vec3) -> bool {
         (a - b).length() < 1e-5
+    }
+
+    #[test]
+    fn values_are_from_values_inverse() {
+        for spec in [
+            area(2.5, 30.0, 1.0),
+            cone(0.4, 0.15, 90.0, 0.12),
+            SymbolSpec::Reach(ReachSpec { distance: 1.35 }),
+        ] {
+            assert_eq!(
+                SymbolSpec::from_values(spec.kind(), &spec.values()),
+                Ok(spec)
+            );
+        }
+        assert_eq!(
+            cone(0.4, 0.15, 90.0, 0.12).values(),
+            [0.4, 0.15, 90.0, 0.12]
+        );
     }
 
     #[test]

@@ -74,6 +74,7 @@ pub mod clip;
 mod config;
 mod container;
 pub mod curriculum;
+mod embedding;
 mod error;
 mod eval;
 pub mod gae;
@@ -95,6 +96,7 @@ pub use config::{
     default_test_tasks_per_level,
 };
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
+pub use embedding::{EMBED_STREAM, EmbedPoint, EmbedRollouts, spec_units};
 pub use error::TrainError;
 pub use eval::{EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, TaskEval, evaluate};
 pub use policy::{

@@ -31,6 +31,7 @@
 
 pub mod analysis;
 pub mod automaton;
+pub mod embedding;
 pub mod playground;
 pub mod presentation;
 pub mod trace;
@@ -43,6 +44,7 @@ pub mod world;
 pub use analysis::{
     Analysis, ErrorInfo, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze,
 };
+pub use embedding::{EmbedFigure, EmbedProgress, EmbedSession};
 pub use playground::{HistoryEntry, Session, StepResult};
 pub use train::{Backend, Heatmap, Progress, SessionInfo, TrainSession};
 pub use world::{PolicyInfo, WorldSession, WorldState};
@@ -342,6 +344,41 @@ impl WorldView {
     /// FNV-1a 64 of the camera image's RGB bytes (16 hex digits).
     pub fn camera_checksum(&mut self) -> String {
         self.session.camera_checksum()
+    }
+}
+
+/// Fig. 5 for JS: a policy's rollouts, an episode per [`Embedding::step`], then the PCA
+/// figure ([`EmbedSession`]).
+#[wasm_bindgen]
+pub struct Embedding {
+    session: EmbedSession,
+}
+
+#[wasm_bindgen]
+impl Embedding {
+    /// A collection of `episodes` rollouts of the policy in `policy` (a policy file or a
+    /// checkpoint) from `seed`; a bad policy or count is an error saying why.
+    #[wasm_bindgen(constructor)]
+    pub fn new(policy: &[u8], seed: u32, episodes: u32) -> Result<Embedding, JsError> {
+        EmbedSession::new(policy, u64::from(seed), episodes as usize)
+            .map(|session| Embedding { session })
+            .map_err(|e| JsError::new(&e))
+    }
+
+    /// Runs the next episode: `{ok, episodes, of, points}` or `{ok: false, error}`.
+    pub fn step(&mut self) -> JsValue {
+        result_js(self.session.step())
+    }
+
+    /// Whether every episode has run.
+    pub fn is_done(&self) -> bool {
+        self.session.is_done()
+    }
+
+    /// The figure of the points so far: `{ok, points, legend, explained_variance_ratio,
+    /// embedding_dim, episodes}` or `{ok: false, error}`.
+    pub fn figure(&self) -> JsValue {
+        result_js(self.session.figure())
     }
 }
 

@@ -171,6 +171,27 @@ pub fn spec_fields(kind: SpecKind) -> Vec<SpecField> {
         .collect()
 }
 
+/// A spec in words, with the spec table's labels: `d (m) 2.5, θ (°) 30, r_d (m) 1`.
+pub fn spec_text(spec: &SymbolSpec) -> String {
+    spec_fields(spec.kind())
+        .iter()
+        .zip(spec.values())
+        .map(|(field, value)| format!("{} {}", field.label, round_for_text(value)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `value` with at most two decimals and no trailing zeros.
+fn round_for_text(value: f32) -> String {
+    let text = format!("{value:.2}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".into()
+    } else {
+        text.into()
+    }
+}
+
 /// The colours the page's map draws a world in (`#rrggbb`), the worlds' own.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MapColours {
@@ -222,6 +243,17 @@ mod tests {
         assert_eq!(names(SpecKind::Cone), ["d", "r_c", "theta_deg", "r_d"]);
         assert_eq!(names(SpecKind::Reach), ["distance"]);
         assert_eq!(spec_fields(SpecKind::Cone)[2].step, 5.0);
+    }
+
+    #[test]
+    fn spec_text_labels_each_value() {
+        let area = SymbolSpec::from_values(SpecKind::Area, &[2.5, 30.0, 1.0]).unwrap();
+        assert_eq!(spec_text(&area), "d (m) 2.5, θ (°) 30, r_d (m) 1");
+        let cone = SymbolSpec::from_values(SpecKind::Cone, &[0.404, 0.15, -0.001, 0.12]).unwrap();
+        assert_eq!(
+            spec_text(&cone),
+            "d (m) 0.4, r_c (m) 0.15, θ (°) 0, r_d (m) 0.12"
+        );
     }
 
     #[test]

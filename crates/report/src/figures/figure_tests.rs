@@ -3,6 +3,7 @@
 
 use super::test_util::{TempDir, assert_png, assert_svg};
 use super::*;
+use crate::colour::hue_brightness;
 
 fn heatmap() -> Heatmap {
     let level = |level: usize, tasks: usize, columns: Vec<u64>| HeatmapLevel {
@@ -274,16 +275,7 @@ fn bad_size_writes_nothing() {
 }
 
 #[test]
-fn colour_helpers() {
-    assert_eq!(hue_brightness(0.0, 1.0).unwrap(), Rgb(255, 0, 0));
-    assert_eq!(hue_brightness(1.0, 1.0).unwrap(), Rgb(255, 0, 0));
-    assert_eq!(hue_brightness(1.0 / 3.0, 1.0).unwrap(), Rgb(0, 255, 0));
-    assert_eq!(hue_brightness(2.0 / 3.0, 1.0).unwrap(), Rgb(0, 0, 255));
-    assert_eq!(hue_brightness(0.5, 0.0).unwrap(), Rgb(0, 64, 64));
-    assert_eq!(hue_brightness(-0.5, 2.0).unwrap(), Rgb(0, 255, 255));
-    assert!(hue_brightness(f64::NAN, 0.5).is_err());
-    assert!(hue_brightness(0.5, f64::INFINITY).is_err());
-
+fn categorical_colours() {
     let (colours, legend) = categorical(&["b", "a", "b", "c"]);
     assert_eq!(
         colours,

@@ -13,8 +13,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
-use serde::{Deserialize, Serialize};
 
+use crate::colour::{Rgb, palette};
 use crate::error::ReportError;
 
 mod curves;
@@ -23,9 +23,7 @@ mod scatter;
 
 pub use curves::{CurvePoint, Curves, Series};
 pub use heatmap::{Heatmap, HeatmapLevel, MAX_LABELLED_ROWS};
-pub use scatter::{
-    PITCH, PointColour, Scatter3, ScatterPlane, ScatterPoint, YAW, categorical, hue_brightness,
-};
+pub use scatter::{PITCH, PointColour, Scatter3, ScatterPlane, ScatterPoint, YAW, categorical};
 
 /// The smallest and largest width or height, in pixels, a figure may be drawn at.
 pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 120..=10_000;
@@ -33,34 +31,10 @@ pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 120..=10_000;
 /// The font family every figure uses (DejaVu Sans, embedded).
 const FONT: &str = "sans-serif";
 
-/// An 8-bit sRGB colour.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct Rgb(pub u8, pub u8, pub u8);
-
 impl Rgb {
     fn to_plotters(self) -> RGBColor {
         RGBColor(self.0, self.1, self.2)
     }
-}
-
-/// The categorical palette (matplotlib's "tab10"): series and categories take its colours in
-/// order, cycling after ten.
-pub const PALETTE: [Rgb; 10] = [
-    Rgb(31, 119, 180),
-    Rgb(255, 127, 14),
-    Rgb(44, 160, 44),
-    Rgb(214, 39, 40),
-    Rgb(148, 103, 189),
-    Rgb(140, 86, 75),
-    Rgb(227, 119, 194),
-    Rgb(127, 127, 127),
-    Rgb(188, 189, 34),
-    Rgb(23, 190, 207),
-];
-
-/// The `i`-th palette colour (cycling).
-pub fn palette(i: usize) -> Rgb {
-    PALETTE[i % PALETTE.len()]
 }
 
 /// Formats a number compactly with an SI suffix, for step axes: `1200000 → "1.2M"`,

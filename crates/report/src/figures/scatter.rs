@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{FONT, Figure, Rgb, draw_err, padded, palette, sealed, truncate};
-use crate::error::{ReportError, check_finite};
+use crate::error::ReportError;
 
 /// Pitch of the fixed 3-D view, in radians (how far the view looks down on the x–z plane).
 pub const PITCH: f64 = 0.45;
@@ -72,32 +72,6 @@ pub fn categorical<S: AsRef<str>>(labels: &[S]) -> (Vec<PointColour>, Vec<(Strin
         })
         .collect();
     (colours, legend)
-}
-
-/// A continuous two-parameter colour code, HSV → RGB with full saturation:
-/// hue = 360° · `theta_unit` (taken modulo 1, so 0 and 1 are the same red — suits an angle
-/// divided by 2π), value (brightness) = 0.25 + 0.75 · `d_unit` (clamped to [0, 1]; the floor
-/// keeps the hue visible at `d_unit = 0`). Errors on a non-finite argument.
-pub fn hue_brightness(theta_unit: f64, d_unit: f64) -> Result<Rgb, ReportError> {
-    check_finite(
-        || "hue_brightness arguments (theta_unit, d_unit)".into(),
-        [theta_unit, d_unit],
-    )?;
-    let h = theta_unit.rem_euclid(1.0) * 6.0;
-    let v = 0.25 + 0.75 * d_unit.clamp(0.0, 1.0);
-    let sector = (h.floor() as i64).rem_euclid(6);
-    let f = h - h.floor();
-    let (p, q, t) = (0.0, v * (1.0 - f), v * f);
-    let (r, g, b) = match sector {
-        0 => (v, t, p),
-        1 => (q, v, p),
-        2 => (p, v, t),
-        3 => (p, q, v),
-        4 => (t, p, v),
-        _ => (v, p, q),
-    };
-    let byte = |c: f64| (c * 255.0).round().clamp(0.0, 255.0) as u8;
-    Ok(Rgb(byte(r), byte(g), byte(b)))
 }
 
 impl Scatter3 {
