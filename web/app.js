@@ -81,8 +81,8 @@ function start(api) {
   }
 
   function showAnalysis(a) {
-    text('canonical', a.canonical);
-    text('prefix', a.prefix);
+    text('canonical', a.formula);
+    text('prefix', a.prefix ?? `(too large to print: ${a.size} nodes)`);
     const verdict = $('co-safe');
     verdict.textContent = a.co_safe ? 'yes' : 'no';
     verdict.className = `verdict ${a.co_safe ? 'verdict-yes' : 'verdict-no'}`;
@@ -90,7 +90,7 @@ function start(api) {
     text('size', `${a.size} node${a.size === 1 ? '' : 's'}`);
     text('depth', `(depth ${a.depth})`);
     text('propositions', a.propositions.length ? a.propositions.join(', ') : 'none');
-    renderTree($('tree'), a.tree, a.canonical);
+    renderTree($('tree'), a.tree, a.formula);
     const note = $('tree-note');
     note.hidden = !a.tree_truncated;
     note.textContent = a.tree_truncated
@@ -134,10 +134,10 @@ function start(api) {
     input.removeAttribute('aria-invalid');
     setStale(false);
     showAnalysis(a);
-    if (a.canonical !== progressed) {
+    if (a.formula !== progressed) {
       const set = guard(() => playground.set_formula(source));
       if (set && set.ok) {
-        progressed = set.canonical;
+        progressed = set.formula;
         renderAutomaton();
         renderProgress();
         dispatchEvent(new CustomEvent('siams-formula', { detail: source }));

@@ -31,7 +31,7 @@ export function startEmbedding(api) {
   const canvas = $('embed-canvas');
   const run = $('embed-run');
   let agent = null; // {bytes, label} of the world view's policy
-  let figure = null; // the last figure, and the label of the policy it shows
+  let figure = null; // the last figure, and the policy it shows ({bytes, label})
   let figureOf = null;
   let collecting = null; // {embedding, timer} while collecting
   let view = { ...START_VIEW };
@@ -49,14 +49,18 @@ export function startEmbedding(api) {
 
   function describe() {
     if (collecting) return;
-    if (!agent) status('No policy drives the world view\'s agent yet: its shipped agent loads, or train one below.');
-    else if (!figure) status(`Collect episodes of ${agent.label} to see its embeddings.`);
-    else {
-      const [a, b, c] = figure.explained_variance_ratio.map((r) => `${(100 * r).toFixed(1)} %`);
-      const stale = figureOf === agent.label ? '' : ` Made with ${figureOf}: the world view's policy has changed since.`;
-      status(`${figure.points.length.toLocaleString('en')} steps of ${figure.episodes} episodes, `
-        + `${figure.embedding_dim}-dimensional embeddings; the three components explain ${a}, ${b} and ${c} of their variance.${stale}`);
+    if (!figure) {
+      status(agent
+        ? `Collect episodes of ${agent.label} to see its embeddings.`
+        : 'No policy drives the world view\'s agent yet: its shipped agent loads, or train one below.');
+      return;
     }
+    const [a, b, c] = figure.explained_variance_ratio.map((r) => `${(100 * r).toFixed(1)} %`);
+    let stale = '';
+    if (!agent) stale = ` Made with ${figureOf.label}; the world view has no policy now.`;
+    else if (agent.bytes !== figureOf.bytes) stale = ` Made with ${figureOf.label}: the world view's policy has changed since.`;
+    status(`${figure.points.length.toLocaleString('en')} steps of ${figure.episodes} episodes, `
+      + `${figure.embedding_dim}-dimensional embeddings; the three components explain ${a}, ${b} and ${c} of their variance.${stale}`);
   }
 
   // ---- collecting ----------------------------------------------------------------------
@@ -83,7 +87,7 @@ export function startEmbedding(api) {
       status(`Could not collect: ${err.message ?? err}`);
       return;
     }
-    collecting = { embedding, label: agent.label, timer: setTimeout(() => guard(next), 0) };
+    collecting = { embedding, of: agent, timer: setTimeout(() => guard(next), 0) };
     status(`Episode 0 of ${episodes}…`);
     renderButtons();
   }
@@ -105,7 +109,7 @@ export function startEmbedding(api) {
 
   /** Ends the collection and draws what it gathered (also when stopped early). */
   function finish(message = null) {
-    const { embedding, label, timer } = collecting;
+    const { embedding, of, timer } = collecting;
     clearTimeout(timer);
     collecting = null;
     const result = embedding.figure();
@@ -116,7 +120,7 @@ export function startEmbedding(api) {
       return;
     }
     figure = result;
-    figureOf = label;
+    figureOf = of;
     view = { ...START_VIEW };
     hover = -1;
     renderLegend();
@@ -289,6 +293,11 @@ export function startEmbedding(api) {
     figure: () => figure,
     collecting: () => collecting !== null,
     view: () => ({ ...view }),
+    /** Where point `i` of the figure is drawn, in CSS pixels from the canvas's corner. */
+    screenPoint: (i) => {
+      const at = drawn.find(([j]) => j === i);
+      return at ? { x: at[1], y: at[2] } : null;
+    },
   };
   renderButtons();
   describe();

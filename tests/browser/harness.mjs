@@ -224,3 +224,14 @@ export async function loadCheckpoint(page, file) {
   ]);
   await chooser.setFiles(file);
 }
+
+/** A digest of a 2D canvas's pixels (it changes when anything drawn changes). */
+export function canvasDigest(page, testid) {
+  return page.evaluate((id) => {
+    const c = document.querySelector(`[data-testid="${id}"]`);
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < d.length; i += 1) h = (h * 31 + d[i]) >>> 0;
+    return h;
+  }, testid);
+}

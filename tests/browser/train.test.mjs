@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import { after, before, test } from 'node:test';
 
 import {
-  SHOW_MS, SMALL, colours, dragArea, fillForm, launch, loadCheckpoint, openPage, saveCheckpoint, setTask,
+  SHOW_MS, SMALL, canvasDigest, colours, dragArea, fillForm, launch, loadCheckpoint, openPage, saveCheckpoint, setTask,
   trainState, waitTrain,
 } from './harness.mjs';
 
@@ -20,17 +20,6 @@ before(async () => {
 after(async () => {
   await browser?.close();
 });
-
-/** A digest of a 2D canvas's pixels. */
-function canvasDigest(page, testid) {
-  return page.evaluate((id) => {
-    const c = document.querySelector(`[data-testid="${id}"]`);
-    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    let h = 0;
-    for (let i = 0; i < d.length; i += 1) h = (h * 31 + d[i]) >>> 0;
-    return h;
-  }, testid);
-}
 
 test('CPU fallback: training updates the charts, pauses, saves and loads, and drives the world', async () => {
   const { page, errors } = await openPage(browser);

@@ -7,55 +7,24 @@
 use std::collections::BTreeSet;
 use std::io::Write;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use serde_json::value::RawValue;
 use siams_ltl::automaton::{AutomatonError, AutomatonLimits, ProgressionAutomaton};
 use siams_ltl::parse::RESERVED_NAMES;
+use siams_ltl::report::{FormulaReport, ParseErrorReport, ReportLimits};
 use siams_ltl::sample::Sampler;
 use siams_ltl::{Formula, ParseError, PropSet, Status, Store};
 
 use crate::output::{bad_input, with_caret, write_json_line};
 use crate::trace::parse_trace;
 
-/// What `siams ltl parse` prints for a formula.
-#[derive(Debug, Serialize)]
-pub struct ParseReport {
-    /// The canonical formula in Spot syntax.
-    pub formula: String,
-    /// The formula in LTL2Action's prefix form, as nested JSON arrays, embedded as printed:
-    /// a wide conjunction nests its binary `and`s deeper than a JSON reader's recursion limit.
-    pub prefix: Box<RawValue>,
-    /// Whether the formula is syntactically co-safe (progression can reach `true`).
-    pub co_safe: bool,
-    /// Why it is not co-safe, or `null`.
-    pub co_safe_reason: Option<String>,
-    /// The number of operator and proposition occurrences.
-    pub size: usize,
-    /// How deeply operators nest.
-    pub depth: usize,
-    /// The propositions the formula mentions, sorted by name.
-    pub propositions: Vec<String>,
-}
-
 /// What `siams ltl parse` prints for a formula that does not parse.
 #[derive(Debug, Serialize)]
-pub struct ParseErrorReport {
-    /// The error.
-    pub error: ParseErrorDetail,
-}
-
-/// The error of a [`ParseErrorReport`].
-#[derive(Debug, Serialize)]
-pub struct ParseErrorDetail {
-    /// What is wrong, in words.
-    pub message: String,
-    /// The first byte of the offending span.
-    pub start: usize,
-    /// The byte just past the offending span (equal to `start` for an empty span).
-    pub end: usize,
+pub struct ParseFailure {
+    /// The error (the page shows the same report).
+    pub error: ParseErrorReport,
 }
 
 /// One step of a [`ProgressReport`].
@@ -115,37 +84,18 @@ fn sorted_names(store: &Store, props: &PropSet) -> Vec<String> {
     names
 }
 
-/// Describes one formula: canonical text, prefix form, co-safety, size, depth, propositions.
-pub fn describe(store: &mut Store, f: Formula) -> Result<ParseReport> {
-    let prefix = RawValue::from_string(store.to_prefix(f))
-        .context("the prefix form printed by siams-ltl is not valid JSON")?;
-    let co_safe_reason = store.is_co_safe(f).err().map(|why| why.explain(store));
-    Ok(ParseReport {
-        formula: store.display(f).to_string(),
-        prefix,
-        co_safe: co_safe_reason.is_none(),
-        co_safe_reason,
-        size: store.size(f),
-        depth: store.depth(f),
-        propositions: sorted_names(store, &store.props_of(f)),
-    })
-}
-
-/// `siams ltl parse FORMULA`: one JSON object describing the formula; on a parse error a JSON
-/// `{"error": …}` object on `out` and a [`BadInput`](crate::output::BadInput) error.
+/// `siams ltl parse FORMULA`: the formula's [`FormulaReport`] as one JSON object (the page's
+/// analysis shows the same report); on a parse error a JSON `{"error": …}` object on `out`
+/// and a [`BadInput`](crate::output::BadInput) error.
 pub fn parse(text: &str, out: &mut dyn Write) -> Result<()> {
     let mut store = Store::new();
     match store.parse_any(text) {
-        Ok(f) => write_json_line(out, &describe(&mut store, f)?),
+        Ok(f) => write_json_line(out, &FormulaReport::of(&mut store, f, &ReportLimits::NONE)),
         Err(e) => {
             write_json_line(
                 out,
-                &ParseErrorReport {
-                    error: ParseErrorDetail {
-                        message: e.kind.to_string(),
-                        start: e.span.start,
-                        end: e.span.end,
-                    },
+                &ParseFailure {
+                    error: ParseErrorReport::of(text, &e),
                 },
             )?;
             Err(formula_error(text, &e))
@@ -287,18 +237,6 @@ pub fn sample(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn describe_reports_every_field() {
-        let mut store = Store::new();
-        let f = store.parse("F(b & F a) & G c").unwrap();
-        let report = describe(&mut store, f).unwrap();
-        assert!(!report.co_safe);
-        assert!(report.co_safe_reason.unwrap().contains("`G`"));
-        assert_eq!(report.propositions, ["a", "b", "c"]);
-        assert!(report.prefix.get().starts_with("[\""));
-        assert!(report.size > report.depth && report.depth >= 3);
-    }
 
     #[test]
     fn progress_stops_when_decided() {

@@ -336,8 +336,11 @@ enum LtlCommand {
     /// Parse a formula and describe it as one JSON object.
     ///
     /// Prints `{"formula", "prefix", "co_safe", "co_safe_reason", "size", "depth",
-    /// "propositions"}`. On a parse error prints `{"error": {"message", "start", "end"}}`
-    /// (a byte span of FORMULA), explains it on stderr and exits with status 2.
+    /// "propositions"}`, the report the page's analysis shows: "prefix" is the prefix form's
+    /// JSON text (it parses back), "propositions" in order of first appearance. On a parse
+    /// error prints `{"error": {"message", "start", "end", "start_utf16", "end_utf16",
+    /// "column"}}` (byte and UTF-16 spans of FORMULA, the 1-based column), explains it on
+    /// stderr and exits with status 2.
     Parse {
         /// The formula, e.g. 'F(a & F b)' or '["eventually", "a"]'.
         #[arg(allow_hyphen_values = true)]

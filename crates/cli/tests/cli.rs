@@ -46,15 +46,21 @@ fn bad_input(args: &[&str]) -> Output {
 fn parse_describes_the_formula() {
     let v = json(&["ltl", "parse", "<>(b && F a)"]);
     assert_eq!(v["formula"], "F(b & F a)");
+    // The prefix form's text, which reads back (the page shows the same report).
     assert_eq!(
         v["prefix"],
-        serde_json::json!(["eventually", ["and", "b", ["eventually", "a"]]])
+        r#"["eventually", ["and", "b", ["eventually", "a"]]]"#
     );
     assert_eq!(v["co_safe"], true);
-    assert_eq!(v["co_safe_reason"], Value::Null);
+    assert!(
+        v["co_safe_reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("syntactically co-safe")
+    );
     assert_eq!(v["size"], 5);
     assert_eq!(v["depth"], 3);
-    assert_eq!(v["propositions"], serde_json::json!(["a", "b"]));
+    assert_eq!(v["propositions"], serde_json::json!(["b", "a"]));
 }
 
 #[test]
@@ -222,13 +228,6 @@ fn dfa_of_twenty_eventualities_is_refused_at_once() {
     assert!(stderr(&output).contains("--max-transitions"));
 }
 
-/// Parses `siams ltl parse` output without a recursion limit on the (deep) prefix form.
-#[derive(serde::Deserialize)]
-struct ParsedFormula {
-    formula: String,
-    prefix: Box<serde_json::value::RawValue>,
-}
-
 #[test]
 fn parse_prints_the_prefix_form_of_wide_and_deep_formulas() {
     // Once an internal error: the prefix form nests deeper than a JSON reader's default limit.
@@ -237,12 +236,13 @@ fn parse_prints_the_prefix_form_of_wide_and_deep_formulas() {
     for formula in [wide.join(" & "), deep] {
         let output = siams(&["ltl", "parse", &formula]);
         assert!(output.status.success(), "{}", stderr(&output));
-        let parsed: ParsedFormula = serde_json::from_str(stdout(&output)).unwrap();
+        // The prefix form is a string, so a JSON reader's recursion limit never meets it.
+        let parsed: Value = serde_json::from_str(stdout(&output)).unwrap();
         // The prefix form reads back to the same formula.
-        let again = siams(&["ltl", "parse", parsed.prefix.get()]);
+        let again = siams(&["ltl", "parse", parsed["prefix"].as_str().unwrap()]);
         assert!(again.status.success(), "{}", stderr(&again));
-        let again: ParsedFormula = serde_json::from_str(stdout(&again)).unwrap();
-        assert_eq!(again.formula, parsed.formula);
+        let again: Value = serde_json::from_str(stdout(&again)).unwrap();
+        assert_eq!(again["formula"], parsed["formula"]);
     }
 }
 

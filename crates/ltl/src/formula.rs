@@ -483,6 +483,15 @@ impl Store {
         self.entries[f.index()].props
     }
 
+    /// The names of the propositions `f` mentions, in store order (the order of first
+    /// appearance in the input, for a formula parsed into a fresh store).
+    pub fn prop_names_of(&self, f: Formula) -> Vec<String> {
+        self.props_of(f)
+            .iter()
+            .map(|p| self.prop_name(p).to_owned())
+            .collect()
+    }
+
     fn node(&self, f: Formula) -> Node {
         self.entries[f.index()].node
     }

@@ -6,7 +6,8 @@
 //! ([`nnf`]), progression with simplification and its memoised form ([`progress`]),
 //! finite-trace and lasso semantics used as oracles ([`semantics`]), LTL2Action-compatible
 //! formula graphs and node features ([`graph`]), the progression automaton ([`automaton`]),
-//! and the task samplers and SIAMS curriculum task sets ([`sample`]).
+//! the formula report that the CLI and the page share ([`report`]), and the task samplers and
+//! SIAMS curriculum task sets ([`sample`]).
 //!
 //! ```
 //! use siams_ltl::{PropSet, Status, Store};
@@ -42,6 +43,7 @@ pub mod nnf;
 pub mod parse;
 pub mod print;
 pub mod progress;
+pub mod report;
 pub mod sample;
 pub mod semantics;
 pub mod timeline;

@@ -1,8 +1,9 @@
-//! Formula analysis for the page: parse, print both ways, check co-safety, and build a capped
-//! display tree.
+//! Formula analysis for the page: the formula report the CLI prints too
+//! (`siams_ltl::report`, within the page's limits) and a capped display tree.
 
 use serde::Serialize;
-use siams_ltl::{Formula, Operator, ParseError, Store, View};
+use siams_ltl::report::{FormulaReport, ParseErrorReport, ReportLimits};
+use siams_ltl::{Formula, Operator, Store, View};
 
 /// The most tree nodes [`analyze`] returns; beyond it, subtrees become one [`NodeKind::Elided`]
 /// leaf so the page never draws (or freezes on) a huge tree.
@@ -13,6 +14,12 @@ pub const MAX_TEXT_BYTES: usize = 100_000;
 
 /// Above this tree size the prefix form is not printed (it would exceed [`MAX_TEXT_BYTES`]).
 pub const MAX_PREFIX_SIZE: usize = 10_000;
+
+/// The page's report limits.
+pub const PAGE_LIMITS: ReportLimits = ReportLimits {
+    text_bytes: MAX_TEXT_BYTES,
+    prefix_size: MAX_PREFIX_SIZE,
+};
 
 /// What a tree node stands for.
 #[derive(Clone, Copy, PartialEq, Eq, Debug, Serialize)]
@@ -43,47 +50,19 @@ pub struct TreeNode {
     pub children: Vec<TreeNode>,
 }
 
-/// A formula that parsed, as the page shows it.
+/// A formula that parsed, as the page shows it: the formula report and its tree.
 #[derive(Clone, PartialEq, Eq, Debug, Serialize)]
 pub struct Analysis {
     /// Always `true` (tells JS which shape it got).
     pub ok: bool,
-    /// The canonical formula in Spot syntax.
-    pub canonical: String,
-    /// The canonical formula in LTL2Action's prefix form (JSON).
-    pub prefix: String,
-    /// Whether the formula is syntactically co-safe (every satisfying trace has a good prefix,
-    /// so progression can reach `true`).
-    pub co_safe: bool,
-    /// Why it is or is not co-safe, for a person.
-    pub co_safe_reason: String,
-    /// Operator and proposition occurrences in the formula's tree.
-    pub size: usize,
-    /// How deeply operators nest.
-    pub depth: usize,
-    /// The propositions the formula mentions, in order of first appearance in the input.
-    pub propositions: Vec<String>,
+    /// The report, its fields at the top level: `formula`, `prefix`, `co_safe`,
+    /// `co_safe_reason`, `size`, `depth`, `propositions`.
+    #[serde(flatten)]
+    pub report: FormulaReport,
     /// The formula's tree, capped at [`MAX_TREE_NODES`] nodes.
     pub tree: TreeNode,
     /// Whether the tree was capped.
     pub tree_truncated: bool,
-}
-
-/// Where and what a parse error is, with offsets for Rust and for JS strings.
-#[derive(Clone, PartialEq, Eq, Debug, Serialize)]
-pub struct ErrorInfo {
-    /// What is wrong, for a person (no position in it).
-    pub message: String,
-    /// Start of the offending text, a byte offset into the input.
-    pub start: usize,
-    /// End of the offending text (exclusive), a byte offset; equals `start` at the end of input.
-    pub end: usize,
-    /// `start` as a UTF-16 code unit offset (how JS strings index).
-    pub start_utf16: usize,
-    /// `end` as a UTF-16 code unit offset.
-    pub end_utf16: usize,
-    /// The 1-based character column where the error starts.
-    pub column: usize,
 }
 
 /// A formula that did not parse.
@@ -92,7 +71,7 @@ pub struct Failure {
     /// Always `false`.
     pub ok: bool,
     /// What went wrong and where.
-    pub error: ErrorInfo,
+    pub error: ParseErrorReport,
 }
 
 impl Failure {
@@ -100,14 +79,7 @@ impl Failure {
     pub fn message(message: impl Into<String>) -> Self {
         Failure {
             ok: false,
-            error: ErrorInfo {
-                message: message.into(),
-                start: 0,
-                end: 0,
-                start_utf16: 0,
-                end_utf16: 0,
-                column: 0,
-            },
+            error: ParseErrorReport::message_only(message),
         }
     }
 }
@@ -141,52 +113,14 @@ impl<T> Outcome<T> {
     }
 }
 
-/// The largest char boundary of `text` at or below `i`.
-fn floor_boundary(text: &str, i: usize) -> usize {
-    let mut i = i.min(text.len());
-    while !text.is_char_boundary(i) {
-        i -= 1;
-    }
-    i
-}
-
-/// `ParseError` → [`ErrorInfo`] for `text`, with UTF-16 offsets.
-pub fn error_info(text: &str, err: &ParseError) -> ErrorInfo {
-    let start = floor_boundary(text, err.span.start);
-    let end = floor_boundary(text, err.span.end.max(start));
-    let start_utf16 = text[..start].encode_utf16().count();
-    let end_utf16 = start_utf16 + text[start..end].encode_utf16().count();
-    ErrorInfo {
-        message: err.kind.to_string(),
-        start,
-        end,
-        start_utf16,
-        end_utf16,
-        column: text[..start].chars().count() + 1,
-    }
-}
-
 /// `f` in Spot syntax, cut at [`MAX_TEXT_BYTES`] with a trailing `…`.
 pub fn formula_text(store: &Store, f: Formula) -> String {
     store.display_limited(f, MAX_TEXT_BYTES)
 }
 
-/// `f` in prefix form, or a note when it is too large to print.
-pub fn prefix_text(store: &Store, f: Formula) -> String {
-    let size = store.size(f);
-    if size > MAX_PREFIX_SIZE {
-        return format!("(too large to print: {size} nodes)");
-    }
-    store.to_prefix(f)
-}
-
 /// The propositions `f` mentions, in store order (order of first appearance in a fresh store).
 pub fn propositions(store: &Store, f: Formula) -> Vec<String> {
-    store
-        .props_of(f)
-        .iter()
-        .map(|p| store.prop_name(p).to_owned())
-        .collect()
+    store.prop_names_of(f)
 }
 
 fn leaf(label: &str, title: String, kind: NodeKind) -> TreeNode {
@@ -261,8 +195,8 @@ fn build(store: &Store, f: Formula, left: &mut usize, cut: &mut bool) -> TreeNod
 ///
 /// ```
 /// let a = siams_web::analyze("<>(a && F b)").ok().unwrap();
-/// assert_eq!(a.canonical, "F(a & F b)");
-/// assert!(a.co_safe);
+/// assert_eq!(a.report.formula, "F(a & F b)");
+/// assert!(a.report.co_safe);
 /// let e = siams_web::analyze("F (a U").err().unwrap();
 /// assert_eq!((e.error.start, e.error.end), (6, 6));
 /// ```
@@ -272,40 +206,18 @@ pub fn analyze(text: &str) -> Outcome<Analysis> {
         Ok(f) => Outcome::Ok(analysis_of(&mut store, f)),
         Err(e) => Outcome::Err(Failure {
             ok: false,
-            error: error_info(text, &e),
+            error: ParseErrorReport::of(text, &e),
         }),
     }
 }
 
 /// The [`Analysis`] of `f`, already in `store`.
 pub fn analysis_of(store: &mut Store, f: Formula) -> Analysis {
-    let (co_safe, co_safe_reason) = co_safety(store, f);
     let (tree, tree_truncated) = tree(store, f, MAX_TREE_NODES);
     Analysis {
         ok: true,
-        canonical: formula_text(store, f),
-        prefix: prefix_text(store, f),
-        co_safe,
-        co_safe_reason,
-        size: store.size(f),
-        depth: store.depth(f),
-        propositions: propositions(store, f),
+        report: FormulaReport::of(store, f, &PAGE_LIMITS),
         tree,
         tree_truncated,
-    }
-}
-
-/// Whether `f` is syntactically co-safe, and why.
-pub fn co_safety(store: &mut Store, f: Formula) -> (bool, String) {
-    match store.is_co_safe(f) {
-        Ok(()) => (
-            true,
-            "syntactically co-safe: its negation normal form uses only true, false, p, !p, &, |, \
-             X, F, U and M, so every satisfying trace has a finite good prefix and progression \
-             can reach true"
-                .to_owned(),
-        ),
-        // `explain` quotes a bounded excerpt of the offending subformula.
-        Err(why) => (false, why.explain(store)),
     }
 }

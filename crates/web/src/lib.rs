@@ -18,8 +18,11 @@
 //! use siams_ltl::Status;
 //!
 //! let a = analyze("F(read_meter & F check_rust_valve)").ok().unwrap();
-//! assert_eq!(a.prefix, r#"["eventually", ["and", "read_meter", ["eventually", "check_rust_valve"]]]"#);
-//! assert_eq!(a.propositions, ["read_meter", "check_rust_valve"]);
+//! assert_eq!(
+//!     a.report.prefix.as_deref(),
+//!     Some(r#"["eventually", ["and", "read_meter", ["eventually", "check_rust_valve"]]]"#)
+//! );
+//! assert_eq!(a.report.propositions, ["read_meter", "check_rust_valve"]);
 //!
 //! let mut s = Session::new();
 //! s.set_formula("!check_letter_left U reach_bluebox");
@@ -41,9 +44,7 @@ pub mod view3d;
 pub mod worker;
 pub mod world;
 
-pub use analysis::{
-    Analysis, ErrorInfo, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze,
-};
+pub use analysis::{Analysis, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze};
 pub use embedding::{EmbedFigure, EmbedProgress, EmbedSession};
 pub use playground::{HistoryEntry, Session, StepResult};
 pub use train::{Backend, Heatmap, Progress, SessionInfo, TrainSession};
@@ -132,7 +133,7 @@ pub fn presets() -> JsValue {
     to_js(&presentation::presets())
 }
 
-/// Analyses `text`: `{ok: true, canonical, prefix, co_safe, co_safe_reason, size, depth,
+/// Analyses `text`: `{ok: true, formula, prefix, co_safe, co_safe_reason, size, depth,
 /// propositions, tree, tree_truncated}` or `{ok: false, error}` (see [`analysis::analyze`]).
 #[wasm_bindgen(js_name = analyze)]
 pub fn analyze_js(text: &str) -> JsValue {

@@ -4,6 +4,8 @@
 use serde::Serialize;
 use siams_ltl::{Formula, PropSet, Status, Store};
 
+use siams_ltl::report::ParseErrorReport;
+
 use crate::analysis::{self, Analysis, Failure, Outcome};
 use crate::automaton::{AutomatonView, automaton_view};
 
@@ -78,7 +80,7 @@ impl Session {
             }
             Err(e) => Outcome::Err(Failure {
                 ok: false,
-                error: analysis::error_info(text, &e),
+                error: ParseErrorReport::of(text, &e),
             }),
         }
     }

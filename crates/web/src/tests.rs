@@ -21,15 +21,15 @@ fn analysis_of_a_paper_formula() {
         .ok()
         .unwrap();
     assert!(a.ok);
-    assert_eq!(a.canonical, "F(read_meter & F check_rust_valve)");
+    assert_eq!(a.report.formula, "F(read_meter & F check_rust_valve)");
     assert_eq!(
-        a.prefix,
-        r#"["eventually", ["and", "read_meter", ["eventually", "check_rust_valve"]]]"#
+        a.report.prefix.as_deref(),
+        Some(r#"["eventually", ["and", "read_meter", ["eventually", "check_rust_valve"]]]"#)
     );
-    assert!(a.co_safe, "{}", a.co_safe_reason);
-    assert_eq!(a.size, 5);
-    assert_eq!(a.depth, 3);
-    assert_eq!(a.propositions, ["read_meter", "check_rust_valve"]);
+    assert!(a.report.co_safe, "{}", a.report.co_safe_reason);
+    assert_eq!(a.report.size, 5);
+    assert_eq!(a.report.depth, 3);
+    assert_eq!(a.report.propositions, ["read_meter", "check_rust_valve"]);
     assert!(!a.tree_truncated);
     let t = &a.tree;
     assert_eq!((t.label.as_str(), t.kind), ("F", NodeKind::Operator));
@@ -39,7 +39,7 @@ fn analysis_of_a_paper_formula() {
     let labels: Vec<_> = and.children.iter().map(|c| c.label.as_str()).collect();
     assert_eq!(labels, ["read_meter", "F"]);
     assert_eq!(and.children[0].kind, NodeKind::Proposition);
-    assert_eq!(count(t), a.size);
+    assert_eq!(count(t), a.report.size);
 }
 
 #[test]
@@ -47,9 +47,9 @@ fn constants_are_constant_nodes() {
     let a = analyze("true").ok().unwrap();
     assert_eq!(a.tree.kind, NodeKind::Constant);
     assert_eq!(a.tree.label, "true");
-    assert!(a.propositions.is_empty());
+    assert!(a.report.propositions.is_empty());
     let a = analyze("a U false").ok().unwrap();
-    assert_eq!(a.canonical, "false");
+    assert_eq!(a.report.formula, "false");
 }
 
 #[test]
@@ -58,14 +58,18 @@ fn presets_parse_and_the_safety_one_is_not_co_safe() {
         let a = analyze(p)
             .ok()
             .unwrap_or_else(|| panic!("preset {p} does not parse"));
-        assert_eq!(count(&a.tree), a.size, "{p}");
-        let reparsed = analyze(&a.canonical).ok().unwrap();
-        assert_eq!(reparsed.canonical, a.canonical);
+        assert_eq!(count(&a.tree), a.report.size, "{p}");
+        let reparsed = analyze(&a.report.formula).ok().unwrap();
+        assert_eq!(reparsed.report.formula, a.report.formula);
     }
     let a = analyze(PRESETS[4].1).ok().unwrap();
-    assert!(!a.co_safe);
-    assert!(a.co_safe_reason.contains("`G`"), "{}", a.co_safe_reason);
-    assert!(analyze(PRESETS[3].1).ok().unwrap().co_safe);
+    assert!(!a.report.co_safe);
+    assert!(
+        a.report.co_safe_reason.contains("`G`"),
+        "{}",
+        a.report.co_safe_reason
+    );
+    assert!(analyze(PRESETS[3].1).ok().unwrap().report.co_safe);
 }
 
 #[test]
@@ -120,7 +124,7 @@ fn empty_input_is_an_error_not_a_panic() {
 fn wide_trees_are_capped() {
     let text: Vec<String> = (0..200).map(|i| format!("X X p{i}")).collect();
     let a = analyze(&text.join(" & ")).ok().unwrap();
-    assert_eq!(a.size, 601);
+    assert_eq!(a.report.size, 601);
     assert!(a.tree_truncated);
     assert!(count(&a.tree) <= analysis::MAX_TREE_NODES);
     assert!(has_elided(&a.tree));
@@ -170,7 +174,7 @@ fn deep_trees_are_capped() {
         f = store.eventually(and);
     }
     let a = analysis::analysis_of(&mut store, f);
-    assert_eq!(a.size, 901);
+    assert_eq!(a.report.size, 901);
     assert!(a.tree_truncated);
     assert!(count(&a.tree) <= analysis::MAX_TREE_NODES);
 }
@@ -189,7 +193,9 @@ fn long_text_is_cut() {
     let text = analysis::formula_text(&store, f);
     assert!(text.len() <= MAX_TEXT_BYTES + '…'.len_utf8());
     assert!(text.ends_with('…'));
-    assert!(analysis::prefix_text(&store, f).len() > MAX_TEXT_BYTES);
+    // The prefix form is not cut: it is printed whole up to MAX_PREFIX_SIZE nodes.
+    let prefix = analysis::analysis_of(&mut store, f).report.prefix.unwrap();
+    assert!(prefix.len() > MAX_TEXT_BYTES);
     assert_eq!(analysis::formula_text(&store, atoms[0]).len(), 503);
 }
 
@@ -197,7 +203,8 @@ fn long_text_is_cut() {
 fn the_result_shapes_js_sees() {
     let ok = serde_json::to_value(analyze("a U b")).unwrap();
     assert_eq!(ok["ok"], json!(true));
-    assert_eq!(ok["canonical"], json!("a U b"));
+    assert_eq!(ok["formula"], json!("a U b"));
+    assert_eq!(ok["prefix"], json!(r#"["until", "a", "b"]"#));
     assert_eq!(ok["co_safe"], json!(true));
     assert_eq!(ok["propositions"], json!(["a", "b"]));
     assert_eq!(
@@ -330,7 +337,7 @@ fn too_many_propositions_is_a_parse_error() {
 fn prefix_form_input_is_accepted() {
     let a = analyze(PRESETS[5].1).ok().unwrap();
     assert_eq!(
-        a.canonical,
+        a.report.formula,
         "F reach_redbox & (!check_letter_left U reach_bluebox)"
     );
 }
