@@ -4,11 +4,12 @@
 //!
 //! The rollouts are `siams_train::EmbedRollouts` (tasks from every curriculum level, specs
 //! from the run's training distribution, starts from their own stream, actions sampled with
-//! `seed`), the same as the page's Fig. 5 card. Every step with a next symbol is one point. The folder gets `embed.csv`
-//! (episode, step, next symbol, its spec's fields, the three components), `embed.json` (what
-//! was run, the explained variance ratios, the components) and the figures `fig5a` (points
-//! coloured by next symbol) and `fig5b` (only the steps whose next symbol is a letter or cone
-//! spec, coloured by the spec: θ as hue from red to violet, d as brightness), PNG and SVG.
+//! `seed`), the same as the page's Fig. 5 card. Every step with a next symbol is one point.
+//! The folder gets `embed.csv` (episode, step, next symbol, its spec's fields, the three
+//! components), `embed.json` (what was run, the explained variance ratios, the components)
+//! and the figures `fig5a` (points coloured by next symbol) and `fig5b` (only the steps whose
+//! next symbol is a letter or cone spec, coloured by the spec: θ as hue from red to violet, d
+//! as brightness), PNG and SVG.
 
 use std::fmt::Write as _;
 use std::io::Write;

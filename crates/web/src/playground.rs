@@ -2,9 +2,8 @@
 //! propositions, with its history.
 
 use serde::Serialize;
-use siams_ltl::{Formula, PropSet, Status, Store};
-
 use siams_ltl::report::ParseErrorReport;
+use siams_ltl::{Formula, PropSet, Status, Store};
 
 use crate::analysis::{self, Analysis, Failure, Outcome};
 use crate::automaton::{AutomatonView, automaton_view};
