@@ -2,10 +2,10 @@
 // reaches), one arrow per edge labelled with its guard, laid out by crates/web/src/automaton.rs
 // in columns. The playground's current formula and the world's are highlighted as they move.
 
-const SVG = 'http://www.w3.org/2000/svg';
+import { svgElement as el } from './svg.js';
 
 /** Layout sizes (px). */
-const COLUMN_W = 250;
+const COLUMN_W = 300;
 const ROW_H = 90;
 const BOX_W = 176;
 const BOX_H = 34;
@@ -18,14 +18,7 @@ const MAX_TEXT = 23;
  * Where along an edge its guard is written (0 at the source, 1 at the target): the edges
  * leaving one state take these in turn, so their guards do not sit on top of each other.
  */
-const LABEL_AT = [0.25, 0.45, 0.65];
-
-function el(name, attrs = {}, text = null) {
-  const node = document.createElementNS(SVG, name);
-  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, String(v));
-  if (text !== null) node.textContent = text;
-  return node;
-}
+const LABEL_AT = [0.5, 0.3, 0.7];
 
 const cut = (s) => (s.length > MAX_TEXT ? `${s.slice(0, MAX_TEXT - 1)}…` : s);
 
@@ -57,6 +50,8 @@ export function drawAutomaton(container, view) {
   });
 
   const edges = el('g', { class: 'edges' });
+  // The guards go over every edge (each with a white halo), under the boxes.
+  const guards = el('g', { class: 'guards' });
   const leaving = new Map(); // state → how many of its edges have been drawn
   for (const e of view.edges) {
     const [x1, y1] = centre[e.from];
@@ -87,12 +82,12 @@ export function drawAutomaton(container, view) {
       label = [at(sx, cx, tx), at(sy, cy, ty) - 4];
     }
     g.append(el('path', { d: path, class: 'edge-line', 'marker-end': 'url(#automaton-arrow)' }));
-    const text = el('text', { x: label[0], y: label[1], class: 'edge-guard', 'text-anchor': 'middle' }, cut(e.guard));
+    const text = el('text', { x: label[0], y: label[1], class: 'edge-guard', 'text-anchor': 'middle', 'data-testid': 'automaton-guard' }, cut(e.guard));
     text.append(el('title', {}, e.guard));
-    g.append(text);
+    guards.append(text);
     edges.append(g);
   }
-  svg.append(edges);
+  svg.append(edges, guards);
 
   const boxes = view.states.map((s, i) => {
     const [cx, cy] = centre[i];

@@ -159,7 +159,14 @@ export function startEmbedding(api) {
     const g = canvas.getContext('2d');
     g.setTransform(1, 0, 0, 1, 0, 0);
     g.clearRect(0, 0, canvas.width, canvas.height);
-    if (!figure) return;
+    if (!figure) {
+      g.fillStyle = '#5a6272';
+      g.font = '14px system-ui, sans-serif';
+      g.textAlign = 'center';
+      g.fillText('Collect episodes to draw the figure here.', canvas.width / 2, canvas.height / 2);
+      g.textAlign = 'start';
+      return;
+    }
     const { ratio, width, height, scale, reach } = layout();
     g.setTransform(ratio, 0, 0, ratio, 0, 0);
     const toCanvas = ([x, y]) => [width / 2 + x * scale, height / 2 - y * scale];
@@ -301,4 +308,5 @@ export function startEmbedding(api) {
   };
   renderButtons();
   describe();
+  draw();
 }

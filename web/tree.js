@@ -2,7 +2,7 @@
 // per depth, each subtree placed as close to its left sibling as their contours allow, parents
 // centred over their operands, edges from each operand up to its operator.
 
-const SVG = 'http://www.w3.org/2000/svg';
+import { svgElement } from './svg.js';
 
 /** Row height, horizontal gap between neighbours, padding around the drawing (px). */
 const LAYER = 64;
@@ -12,9 +12,9 @@ const PAD = 16;
 const NODE_H = 28;
 const CHAR_W = 7.9;
 
+/** A new SVG element, appended to `parent` when one is given. */
 function el(name, attrs = {}, parent = null) {
-  const node = document.createElementNS(SVG, name);
-  for (const [k, v] of Object.entries(attrs)) node.setAttribute(k, String(v));
+  const node = svgElement(name, attrs);
   if (parent) parent.appendChild(node);
   return node;
 }

@@ -39,7 +39,8 @@ test('the automaton of F(a & F b) is drawn, and its current state follows the St
   assert.deepEqual(drawn.map((s) => s.formula), ['F(a & F b)', 'F b', 'true']);
   assert.ok(drawn[0].classes.includes('state-start'));
   assert.ok(drawn[2].classes.includes('state-true'));
-  const guards = await page.getByTestId('automaton-edge').locator('title').allTextContents();
+  const guards = await page.getByTestId('automaton-guard').locator('title').allTextContents();
+  assert.equal(guards.length, await page.getByTestId('automaton-edge').count(), 'one guard per edge');
   assert.ok(guards.includes('a & !b') && guards.includes('a & b'), guards.join(' | '));
   assert.equal(await marked(page, 'now'), 'F(a & F b)');
 
