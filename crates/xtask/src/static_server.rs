@@ -1,10 +1,11 @@
 //! A small static file server for the built page: `GET`/`HEAD` of files under one folder, a
 //! Content-Type from the file's extension (`application/wasm` for `.wasm`, which
 //! `WebAssembly.instantiateStreaming` requires), 404 for anything missing, and no way out of
-//! the folder. Text and wasm go gzipped to a client that accepts it (compressed once per file
-//! version and kept); every file has an ETag (its size and modification time), so a reload
-//! that still has it gets `304 Not Modified` instead of the 43 MB module again. Each connection
-//! gets a thread and is closed after one response.
+//! the folder. Text and wasm go compressed to a client that accepts it — brotli where it is
+//! accepted (the wasm module in about 70 % of gzip's bytes), else gzip — each compressed once
+//! per file version and encoding and kept; every file has an ETag (its size and modification
+//! time), so a reload that still has it gets `304 Not Modified` instead of the module again.
+//! Each connection gets a thread and is closed after one response.
 
 use std::collections::HashMap;
 use std::fs::File;
@@ -26,8 +27,75 @@ const MAX_HEAD_BYTES: usize = 16 * 1024;
 /// How long a connection may sit idle before it is dropped.
 const IO_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// The gzipped bodies made so far, by file and ETag (a changed file gets a new one).
-type GzipCache = Mutex<HashMap<(PathBuf, String), Arc<Vec<u8>>>>;
+/// brotli's quality (0–11) and window (log2 of bytes): 9 compresses the 24 MB module in a few
+/// seconds to about 70 % of gzip's size; 11 gains little more for minutes.
+const BROTLI_QUALITY: u32 = 9;
+const BROTLI_WINDOW: u32 = 22;
+
+/// A content coding the server sends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Coding {
+    Brotli,
+    Gzip,
+}
+
+impl Coding {
+    /// Its name in `Accept-Encoding` and `Content-Encoding`.
+    fn name(self) -> &'static str {
+        match self {
+            Coding::Brotli => "br",
+            Coding::Gzip => "gzip",
+        }
+    }
+
+    /// The best coding an `Accept-Encoding` value accepts: brotli, then gzip (a coding
+    /// listed with `q=0` is refused).
+    fn chosen(accept: &str) -> Option<Coding> {
+        let weight = |coding: Coding| {
+            accept
+                .split(',')
+                .filter_map(|entry| {
+                    let mut parts = entry.split(';');
+                    (parts.next()?.trim() == coding.name()).then(|| {
+                        parts
+                            .find_map(|p| p.trim().strip_prefix("q=")?.trim().parse::<f32>().ok())
+                            .unwrap_or(1.0)
+                    })
+                })
+                .fold(0.0, f32::max)
+        };
+        [Coding::Brotli, Coding::Gzip]
+            .into_iter()
+            .find(|&c| weight(c) > 0.0)
+    }
+
+    /// `file` in this coding.
+    fn compress(self, file: &mut File) -> io::Result<Vec<u8>> {
+        match self {
+            Coding::Brotli => {
+                let mut out = Vec::new();
+                {
+                    let mut encoder = brotli::CompressorWriter::new(
+                        &mut out,
+                        1 << 16,
+                        BROTLI_QUALITY,
+                        BROTLI_WINDOW,
+                    );
+                    io::copy(file, &mut encoder)?;
+                }
+                Ok(out)
+            }
+            Coding::Gzip => {
+                let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
+                io::copy(file, &mut encoder)?;
+                encoder.finish()
+            }
+        }
+    }
+}
+
+/// The compressed bodies made so far, by file, ETag (a changed file gets a new one) and coding.
+type CompressedCache = Mutex<HashMap<(PathBuf, String, Coding), Arc<Vec<u8>>>>;
 
 /// A static file server running on a background thread; stopped by [`StaticServer::stop`] or
 /// when dropped.
@@ -107,19 +175,19 @@ impl Drop for StaticServer {
 
 /// Accepts connections until `stop` is set, one thread per connection.
 fn accept_loop(listener: &TcpListener, root: &Arc<PathBuf>, stop: &AtomicBool) {
-    let gzipped: Arc<GzipCache> = Arc::default();
+    let compressed: Arc<CompressedCache> = Arc::default();
     for stream in listener.incoming() {
         if stop.load(Ordering::SeqCst) {
             break;
         }
         let Ok(stream) = stream else { continue };
         let root = Arc::clone(root);
-        let gzipped = Arc::clone(&gzipped);
+        let compressed = Arc::clone(&compressed);
         let spawned = std::thread::Builder::new()
             .name("static-conn".into())
             .spawn(move || {
                 // A client that hangs up mid-response is not our problem.
-                let _ = handle(stream, &root, &gzipped);
+                let _ = handle(stream, &root, &compressed);
             });
         if let Err(err) = spawned {
             eprintln!("static server: cannot start a connection thread: {err}");
@@ -128,7 +196,7 @@ fn accept_loop(listener: &TcpListener, root: &Arc<PathBuf>, stop: &AtomicBool) {
 }
 
 /// Reads one request from `stream` and answers it.
-fn handle(stream: TcpStream, root: &Path, gzipped: &GzipCache) -> io::Result<()> {
+fn handle(stream: TcpStream, root: &Path, compressed: &CompressedCache) -> io::Result<()> {
     stream.set_read_timeout(Some(IO_TIMEOUT))?;
     stream.set_write_timeout(Some(IO_TIMEOUT))?;
     let mut reader = BufReader::new(stream.try_clone()?);
@@ -177,17 +245,18 @@ fn handle(stream: TcpStream, root: &Path, gzipped: &GzipCache) -> io::Result<()>
         )?;
         return out.flush();
     }
-    let gzip = compressible(&path)
-        && head
-            .header("accept-encoding")
-            .is_some_and(|codings| codings.split(',').any(|c| c.trim().starts_with("gzip")));
+    let coding = head
+        .header("accept-encoding")
+        .filter(|_| compressible(&path))
+        .and_then(Coding::chosen);
     let kind = content_type(&path);
-    if gzip {
-        let body = gzipped_body(gzipped, &path, &etag, &mut file)?;
+    if let Some(coding) = coding {
+        let body = compressed_body(compressed, &path, &etag, coding, &mut file)?;
         write!(
             out,
-            "HTTP/1.1 200 OK\r\nContent-Type: {kind}\r\nContent-Encoding: gzip\r\n\
+            "HTTP/1.1 200 OK\r\nContent-Type: {kind}\r\nContent-Encoding: {}\r\n\
              Vary: Accept-Encoding\r\nContent-Length: {}\r\n{validators}Connection: close\r\n\r\n",
+            coding.name(),
             body.len()
         )?;
         if with_body {
@@ -217,7 +286,7 @@ fn etag(metadata: &std::fs::Metadata) -> String {
     format!("\"{:x}-{modified:x}\"", metadata.len())
 }
 
-/// Whether a file is worth gzipping (text and wasm; images are compressed already).
+/// Whether a file is worth compressing (text and wasm; images are compressed already).
 fn compressible(path: &Path) -> bool {
     !matches!(
         content_type(path),
@@ -225,20 +294,19 @@ fn compressible(path: &Path) -> bool {
     )
 }
 
-/// `file` gzipped, made once per file version and kept in `cache`.
-fn gzipped_body(
-    cache: &GzipCache,
+/// `file` in `coding`, made once per file version and kept in `cache`.
+fn compressed_body(
+    cache: &CompressedCache,
     path: &Path,
     etag: &str,
+    coding: Coding,
     file: &mut File,
 ) -> io::Result<Arc<Vec<u8>>> {
-    let key = (path.to_path_buf(), etag.to_owned());
+    let key = (path.to_path_buf(), etag.to_owned(), coding);
     if let Some(body) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
         return Ok(body);
     }
-    let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
-    io::copy(file, &mut encoder)?;
-    let body = Arc::new(encoder.finish()?);
+    let body = Arc::new(coding.compress(file)?);
     if let Ok(mut c) = cache.lock() {
         c.insert(key, Arc::clone(&body));
     }
@@ -453,7 +521,7 @@ mod tests {
     }
 
     #[test]
-    fn gzips_for_clients_that_accept_it_and_revalidates_with_etags() -> Result<()> {
+    fn compresses_for_clients_that_accept_it_and_revalidates_with_etags() -> Result<()> {
         use flate2::read::GzDecoder;
         let site = Site::new("gzip")?;
         let script = "console.log('siams');\n".repeat(200);
@@ -465,13 +533,30 @@ mod tests {
                 &format!("GET /big.js HTTP/1.1\r\nHost: x\r\n{extra}\r\n"),
             )
         };
-        let (head, body) = ask("Accept-Encoding: gzip, deflate, br\r\n")?;
-        assert!(head.contains("Content-Encoding: gzip\r\n"), "{head}");
+        // brotli where it is accepted (as Chromium asks, also on plain-HTTP localhost).
+        let (head, body) = ask("Accept-Encoding: gzip, deflate, br, zstd\r\n")?;
+        assert!(head.contains("Content-Encoding: br\r\n"), "{head}");
         assert!(head.contains("Vary: Accept-Encoding\r\n"));
         assert!(body.len() < script.len() / 10, "{} bytes", body.len());
         let mut plain = String::new();
-        GzDecoder::new(body.as_slice()).read_to_string(&mut plain)?;
+        brotli::Decompressor::new(body.as_slice(), 4096).read_to_string(&mut plain)?;
         assert_eq!(plain, script);
+        // gzip for a client without brotli, or one that refuses it.
+        for accept in ["gzip, deflate", "br;q=0, gzip;q=0.5", "gzip;q=1.0, br; q=0"] {
+            let (head, body) = ask(&format!("Accept-Encoding: {accept}\r\n"))?;
+            assert!(
+                head.contains("Content-Encoding: gzip\r\n"),
+                "{accept}: {head}"
+            );
+            let mut plain = String::new();
+            GzDecoder::new(body.as_slice()).read_to_string(&mut plain)?;
+            assert_eq!(plain, script);
+        }
+        assert!(
+            !ask("Accept-Encoding: gzip;q=0, identity\r\n")?
+                .0
+                .contains("Content-Encoding")
+        );
         // Without Accept-Encoding: the file as it is.
         let (head, body) = ask("")?;
         assert!(!head.contains("Content-Encoding"), "{head}");

@@ -1,0 +1,71 @@
+// The page's training speed, measured (not a test: `cargo xtask test` runs only *.test.mjs).
+//
+//   SIAMS_URL=http://127.0.0.1:8080/ node bench-page.mjs [--obs state|pixels] [--updates N]
+//     [--envs E] [--steps S] [--minibatch M] [--epochs K]
+//
+// Trains navigation scenario 1 with SIAMS in the page's worker on the CPU backend (one thread,
+// as wasm has) and prints one JSON line: the median environment steps per second (rollout and
+// update, the panel's figure) over the updates after the first, which also pays for warm-up.
+// The native figure to compare with is `siams train --threads 1` with the same settings (its
+// metrics.jsonl's `sps`).
+
+import { parseArgs } from 'node:util';
+
+import { fillForm, launch, openPage, setTask, waitTrain } from './harness.mjs';
+
+const { values: args } = parseArgs({
+  options: {
+    obs: { type: 'string', default: 'state' },
+    updates: { type: 'string', default: '6' },
+    envs: { type: 'string', default: '16' },
+    steps: { type: 'string', default: '128' },
+    minibatch: { type: 'string', default: '256' },
+    epochs: { type: 'string', default: '4' },
+  },
+});
+const updates = Number(args.updates);
+
+const browser = await launch();
+try {
+  const { page, errors } = await openPage(browser);
+  await setTask(page, 'F check_letter_left');
+  await page.getByTestId('train-scenario').selectOption('nav1');
+  await page.getByTestId('train-obs').selectOption(args.obs);
+  await page.getByTestId('train-backend').selectOption('cpu');
+  await fillForm(page, {
+    'train-envs': args.envs,
+    'train-steps': args.steps,
+    'train-minibatch': args.minibatch,
+    'train-epochs': args.epochs,
+    'train-test-every': 0,
+  });
+  const speeds = [];
+  await page.getByTestId('train-start').click();
+  let seen = 0;
+  while (seen < updates) {
+    await waitTrain(page, (s, n) => s.updates > n, seen, 30 * 60_000);
+    const s = await page.evaluate(() => window.siamsTrain.state());
+    seen = s.updates;
+    speeds.push(s.last.sps);
+  }
+  const later = speeds.slice(1).sort((a, b) => a - b);
+  const median = later[Math.floor(later.length / 2)];
+  const wasm = await page.evaluate(() => performance.getEntriesByType('resource')
+    .filter((r) => r.name.endsWith('.wasm'))
+    .map((r) => ({ transferred: r.transferSize, decoded: r.decodedBodySize }))[0]);
+  console.log(JSON.stringify({
+    bench: 'page_train',
+    obs: args.obs,
+    envs: Number(args.envs),
+    steps: Number(args.steps),
+    minibatch: Number(args.minibatch),
+    epochs: Number(args.epochs),
+    updates: seen,
+    median_sps: Math.round(median),
+    sps: speeds.map(Math.round),
+    wasm,
+    errors,
+  }));
+} finally {
+  await browser.close();
+}
