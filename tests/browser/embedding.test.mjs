@@ -107,7 +107,7 @@ test('Fig. 5: the shipped agent\'s embeddings by next symbol and by spec, turned
 test('Fig. 5: bad counts are refused, a long collection stops early, a new policy is noted', async () => {
   const { page, errors } = await openWithNav1Agent();
   const status = page.getByTestId('embed-status');
-  for (const [value, message] of [['0', /^Episodes: 0 is below 1/], ['2.5', /^Episodes: "2.5" is not a whole number/], ['500', /episodes must lie in 1..=200, got 500/]]) {
+  for (const [value, message] of [['0', /^Episodes: 0 is below 1/], ['2.5', /^Episodes: "2.5" is not a whole number/], ['500', /episodes must lie in 1..=200, got 500/], ['4294967297', /episodes must be a whole number in 1..=200, got 4294967297/]]) {
     await page.getByTestId('embed-episodes').fill(value);
     await page.getByTestId('embed-run').click();
     assert.match(await status.textContent(), message);

@@ -358,10 +358,19 @@ pub struct Embedding {
 #[wasm_bindgen]
 impl Embedding {
     /// A collection of `episodes` rollouts of the policy in `policy` (a policy file or a
-    /// checkpoint) from `seed`; a bad policy or count is an error saying why.
+    /// checkpoint) from `seed`; a bad policy or count is an error saying why. The count comes
+    /// as a JS number, so that one beyond `u32` is refused instead of wrapped.
     #[wasm_bindgen(constructor)]
-    pub fn new(policy: &[u8], seed: u32, episodes: u32) -> Result<Embedding, JsError> {
-        EmbedSession::new(policy, u64::from(seed), episodes as usize)
+    pub fn new(policy: &[u8], seed: u32, episodes: f64) -> Result<Embedding, JsError> {
+        // `as` saturates: any count that does not survive the round trip is out of range.
+        let count = episodes as usize;
+        if count as f64 != episodes {
+            return Err(JsError::new(&format!(
+                "episodes must be a whole number in 1..={}, got {episodes}",
+                embedding::MAX_EPISODES
+            )));
+        }
+        EmbedSession::new(policy, u64::from(seed), count)
             .map(|session| Embedding { session })
             .map_err(|e| JsError::new(&e))
     }

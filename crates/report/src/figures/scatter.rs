@@ -20,7 +20,7 @@ pub const YAW: f64 = 0.75;
 pub enum PointColour {
     /// The `i`-th palette colour (cycling after ten), as [`categorical`] assigns.
     Palette(usize),
-    /// This colour, e.g. from [`hue_brightness`].
+    /// This colour, e.g. from [`crate::colour::hue_brightness`].
     Rgb(Rgb),
 }
 
