@@ -2,7 +2,7 @@
 //! Content-Type from the file's extension (`application/wasm` for `.wasm`, which
 //! `WebAssembly.instantiateStreaming` requires), 404 for anything missing, and no way out of
 //! the folder. Text and wasm go compressed to a client that accepts it — brotli where it is
-//! accepted (the wasm module in about 70 % of gzip's bytes), else gzip — each compressed once
+//! accepted (the wasm module in about 74 % of gzip's bytes), else gzip — each compressed once
 //! per file version and encoding and kept; every file has an ETag (its size and modification
 //! time), so a reload that still has it gets `304 Not Modified` instead of the module again.
 //! Each connection gets a thread and is closed after one response.
@@ -27,9 +27,10 @@ const MAX_HEAD_BYTES: usize = 16 * 1024;
 /// How long a connection may sit idle before it is dropped.
 const IO_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// brotli's quality (0–11) and window (log2 of bytes): 9 compresses the 24 MB module in a few
-/// seconds to about 70 % of gzip's size; 11 gains little more for minutes.
-const BROTLI_QUALITY: u32 = 9;
+/// brotli's quality (0–11) and window (log2 of bytes): 5 compresses the 24 MB module in about
+/// a second (optimised) to 74 % of gzip's size; 9 gains 5 % more for four times the wait, and
+/// 11 little more for minutes.
+const BROTLI_QUALITY: u32 = 5;
 const BROTLI_WINDOW: u32 = 22;
 
 /// A content coding the server sends.
@@ -69,25 +70,27 @@ impl Coding {
             .find(|&c| weight(c) > 0.0)
     }
 
-    /// `file` in this coding.
+    /// `file` in this coding. brotli gets the whole file in one write: fed in small pieces
+    /// its faster qualities compress the module markedly worse (4.58 MB instead of 3.90 MB at
+    /// quality 5).
     fn compress(self, file: &mut File) -> io::Result<Vec<u8>> {
+        let mut plain = Vec::new();
+        file.read_to_end(&mut plain)?;
         match self {
             Coding::Brotli => {
-                let mut out = Vec::new();
-                {
-                    let mut encoder = brotli::CompressorWriter::new(
-                        &mut out,
-                        1 << 16,
-                        BROTLI_QUALITY,
-                        BROTLI_WINDOW,
-                    );
-                    io::copy(file, &mut encoder)?;
-                }
-                Ok(out)
+                let mut encoder = brotli::CompressorWriter::new(
+                    Vec::new(),
+                    1 << 16,
+                    BROTLI_QUALITY,
+                    BROTLI_WINDOW,
+                );
+                encoder.write_all(&plain)?;
+                // Ends the stream and hands back the bytes.
+                Ok(encoder.into_inner())
             }
             Coding::Gzip => {
                 let mut encoder = GzEncoder::new(Vec::new(), Compression::default());
-                io::copy(file, &mut encoder)?;
+                encoder.write_all(&plain)?;
                 encoder.finish()
             }
         }
