@@ -37,6 +37,7 @@ export function startEmbedding(api) {
   let view = { ...START_VIEW };
   let hover = -1; // the index of the point under the pointer, or -1
   let drawn = []; // [index, x, y] of each point drawn, back to front (CSS pixels)
+  let reach = 1; // the figure's farthest point from the origin (every view fits it)
 
   function status(text) {
     $('embed-status').textContent = text;
@@ -121,6 +122,9 @@ export function startEmbedding(api) {
     }
     figure = result;
     figureOf = of;
+    // A loop, not Math.max(...points): a spread of 10^5 arguments overflows the stack.
+    reach = 1e-6;
+    for (const p of figure.points) reach = Math.max(reach, Math.hypot(...p.xyz));
     view = { ...START_VIEW };
     hover = -1;
     renderLegend();
@@ -150,9 +154,8 @@ export function startEmbedding(api) {
       canvas.width = Math.round(width * ratio);
       canvas.height = Math.round(height * ratio);
     }
-    const reach = Math.max(1e-6, ...figure.points.map((p) => Math.hypot(...p.xyz)));
     const scale = (0.45 * Math.min(width, height)) / reach;
-    return { ratio, width, height, scale, reach };
+    return { ratio, width, height, scale };
   }
 
   function draw() {
@@ -167,7 +170,7 @@ export function startEmbedding(api) {
       g.textAlign = 'start';
       return;
     }
-    const { ratio, width, height, scale, reach } = layout();
+    const { ratio, width, height, scale } = layout();
     g.setTransform(ratio, 0, 0, ratio, 0, 0);
     const toCanvas = ([x, y]) => [width / 2 + x * scale, height / 2 - y * scale];
     // The axes of the three components, from the mean (the origin of the projection).

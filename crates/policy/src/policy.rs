@@ -403,8 +403,14 @@ impl ActorCritic {
     /// The action distribution and value of every sample, after [`check`](Self::check)ing the
     /// shapes. Pure tensor ops: nothing is read back from the device.
     pub fn forward(&self, input: &PolicyInput) -> Result<PolicyOutput, PolicyError> {
-        let x = self.embed(input)?;
-        let b = input.batch();
+        Ok(self.heads(self.embed(input)?))
+    }
+
+    /// The actor's and critic's output for embeddings `x` `[B, state + 32]` from
+    /// [`embed`](Self::embed): what [`forward`](Self::forward) computes after embedding, for a
+    /// caller that wants the embedding too.
+    pub fn heads(&self, x: Tensor<2>) -> PolicyOutput {
+        let [b, _] = x.dims();
         let out = self.actor.forward(x.clone());
         let dist = match (self.config.action, &self.log_std) {
             (
@@ -419,6 +425,6 @@ impl ActorCritic {
             _ => DistParams::Categorical { logits: out },
         };
         let value = self.critic.forward(x).reshape([b]);
-        Ok(PolicyOutput { dist, value })
+        PolicyOutput { dist, value }
     }
 }

@@ -13,7 +13,7 @@ use siams_policy::ActorCritic;
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
 use crate::checkpoint::load_weights;
-use crate::eval::choose_actions;
+use crate::eval::{choose_actions, choose_from};
 use crate::policy::{PolicyAbout, PolicyParts, read_policy};
 use crate::{TrainConfig, TrainError};
 
@@ -104,14 +104,21 @@ impl Agent {
         Ok(env.action_space().clip(&actions.action(0)))
     }
 
-    /// The policy's embedding of `env`'s current state: the state embedding (after FiLM or the
-    /// method's conditioning) and the task embedding, concatenated (`ActorCritic::embed`, what
-    /// the paper's Fig. 5 projects).
-    pub async fn embed(&mut self, env: &mut TaskEnv) -> Result<Vec<f32>, TrainError> {
+    /// The policy's action for `env`'s current state (as [`Agent::act`]) and the embedding it
+    /// acted on: the state embedding (after FiLM or the method's conditioning) and the task
+    /// embedding, concatenated (`ActorCritic::embed`, what the paper's Fig. 5 projects). One
+    /// forward pass gives both.
+    pub async fn act_and_embed(
+        &mut self,
+        env: &mut TaskEnv,
+    ) -> Result<(Action, Vec<f32>), TrainError> {
         let input = self.input(env)?;
         let embedding = self.model.embed(&input)?;
+        let out = self.model.heads(embedding.clone());
+        let actions = choose_from(out, self.greedy, &mut self.rng, &self.device).await?;
         let rows = crate::rollout::read_floats(vec![embedding.flatten::<1>(0, 1)]).await?;
-        Ok(rows.into_iter().next().unwrap_or_default())
+        let action = env.action_space().clip(&actions.action(0));
+        Ok((action, rows.into_iter().next().unwrap_or_default()))
     }
 
     /// The policy's input for `env`'s current state, after [`Agent::check`].

@@ -26,7 +26,7 @@ pub struct EmbedPoint {
     pub symbol: usize,
     /// The next symbol's spec in this episode.
     pub spec: SymbolSpec,
-    /// The policy's state and task embeddings, concatenated ([`Agent::embed`]).
+    /// The policy's state and task embeddings, concatenated ([`Agent::act_and_embed`]).
     pub embedding: Vec<f32>,
 }
 
@@ -86,17 +86,20 @@ impl EmbedRollouts {
             0,
         ));
         while !env.is_done() {
-            if let Some(symbol) = env.next_symbol() {
-                let embedding = agent.embed(env).await?;
-                self.points.push(EmbedPoint {
-                    episode: self.episodes,
-                    step: env.steps(),
-                    symbol,
-                    spec: env.spec(&self.propositions[symbol])?,
-                    embedding,
-                });
-            }
-            let action = agent.act(env).await?;
+            let action = match env.next_symbol() {
+                Some(symbol) => {
+                    let (action, embedding) = agent.act_and_embed(env).await?;
+                    self.points.push(EmbedPoint {
+                        episode: self.episodes,
+                        step: env.steps(),
+                        symbol,
+                        spec: env.spec(&self.propositions[symbol])?,
+                        embedding,
+                    });
+                    action
+                }
+                None => agent.act(env).await?,
+            };
             env.step(&action)?;
         }
         self.episodes += 1;

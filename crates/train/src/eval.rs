@@ -357,7 +357,17 @@ pub(crate) async fn choose_actions(
     rng: &mut ChaCha8Rng,
     device: &Device,
 ) -> Result<HostActions, TrainError> {
-    let out = model.forward(input)?;
+    choose_from(model.forward(input)?, greedy, rng, device).await
+}
+
+/// The actions of a policy output `out`: its mode when `greedy`, else a sample drawn with
+/// `rng`, read back to the host.
+pub(crate) async fn choose_from(
+    out: siams_policy::PolicyOutput,
+    greedy: bool,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<HostActions, TrainError> {
     let actions = if greedy {
         out.dist.mode()
     } else {

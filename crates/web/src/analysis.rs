@@ -118,11 +118,6 @@ pub fn formula_text(store: &Store, f: Formula) -> String {
     store.display_limited(f, MAX_TEXT_BYTES)
 }
 
-/// The propositions `f` mentions, in store order (order of first appearance in a fresh store).
-pub fn propositions(store: &Store, f: Formula) -> Vec<String> {
-    store.prop_names_of(f)
-}
-
 fn leaf(label: &str, title: String, kind: NodeKind) -> TreeNode {
     TreeNode {
         label: label.to_owned(),

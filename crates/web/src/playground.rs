@@ -168,7 +168,7 @@ impl Session {
     /// The formula's propositions, in order of first appearance in its text.
     pub fn propositions(&self) -> Vec<String> {
         match self.start {
-            Some(f) => analysis::propositions(&self.store, f),
+            Some(f) => self.store.prop_names_of(f),
             None => Vec::new(),
         }
     }
