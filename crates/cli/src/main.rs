@@ -48,6 +48,11 @@ use siams_ltl::sample::Sampler;
 
 use crate::output::{BadInput, EXIT_BAD_INPUT, EXIT_FAILURE};
 
+/// mimalloc reuses freed memory, so the CPU backend's large per-step tensors do not fault
+/// their pages in again on every allocation (see Cargo.toml).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// siams: LTL instructions, progression and tasks for RL agents with adjustable mapping
 /// specifications.
 #[derive(Debug, Parser)]
@@ -430,8 +435,16 @@ enum BenchCommand {
     ///
     /// SIAMS on navigation scenario 1, pixels and state: "ppo_update" (samples per second of
     /// a full update of 2048 samples, 4 epochs, minibatch 256) and "forward" (observations per
-    /// second without gradient, at batch 1, 16 and 256).
+    /// second without gradient, at batch 1, 16 and 256). Pixels run once with each
+    /// convolution ("conv": "auto", siams's im2col; "burn", burn's conv2d).
     Train(BenchArgs),
+    /// The CNN's convolution layers one by one, siams's im2col against burn's conv2d.
+    ///
+    /// For each of the three layers of the 80×60 CNN at batch 256, on 1 and all cores:
+    /// "forward" (conv + ReLU, no gradients), "weight_grad" (forward and backward with the
+    /// weight and bias gradients, as layer 1 trains) and "all_grads" (the input's gradient
+    /// too, as layers 2 and 3 train); samples per second and milliseconds per batch.
+    Conv(BenchArgs),
     /// Environment steps per second under a random policy, with auto-reset.
     ///
     /// For nav and arm, pixels and state: 1 environment on 1 thread, 16 on 1 thread and 16
@@ -501,6 +514,12 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             a.json,
             &bench::env::run_env(&a.config())?,
             bench::env::table,
+        ),
+        Command::Bench(BenchCommand::Conv(a)) => print_measurements(
+            out,
+            a.json,
+            &bench::conv::run_conv(&a.config())?,
+            bench::conv::table,
         ),
         Command::Bench(BenchCommand::Train(a)) => print_measurements(
             out,

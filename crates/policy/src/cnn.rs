@@ -11,10 +11,10 @@
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{Initializer, PaddingConfig2d};
-use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
+use crate::conv::{ConvImpl, conv2d_relu};
 use crate::error::PolicyError;
 use crate::input::{OBS_CHANNELS, OBS_HEIGHT, OBS_WIDTH};
 
@@ -34,6 +34,9 @@ pub struct CnnConfig {
     pub kernels: Vec<usize>,
     /// Stride of each layer ([2, 2, 2]); no padding.
     pub strides: Vec<usize>,
+    /// Which convolution runs (`auto`: siams's im2col on the CPU backend, burn's elsewhere;
+    /// `burn`: burn's everywhere). Both compute the same function.
+    pub conv: ConvImpl,
 }
 
 impl Default for CnnConfig {
@@ -45,6 +48,7 @@ impl Default for CnnConfig {
             channels: vec![32, 32, 32],
             kernels: vec![5, 5, 4],
             strides: vec![2, 2, 2],
+            conv: ConvImpl::Auto,
         }
     }
 }
@@ -111,6 +115,7 @@ impl CnnConfig {
             convs,
             input_shape: [self.in_channels, self.height, self.width],
             layer_shapes: shapes,
+            conv: self.conv,
         })
     }
 }
@@ -126,6 +131,9 @@ pub struct CnnEncoder {
     /// `[channels, height, width]` after each layer.
     #[module(skip)]
     layer_shapes: Vec<[usize; 3]>,
+    /// Which convolution runs.
+    #[module(skip)]
+    conv: ConvImpl,
 }
 
 impl CnnEncoder {
@@ -137,6 +145,11 @@ impl CnnEncoder {
     /// The input's `[channels, height, width]`.
     pub fn input_shape(&self) -> [usize; 3] {
         self.input_shape
+    }
+
+    /// Which convolution runs.
+    pub fn conv_impl(&self) -> ConvImpl {
+        self.conv
     }
 
     /// `[channels, height, width]` after each layer.
@@ -164,7 +177,7 @@ impl CnnEncoder {
     ) -> Tensor<4> {
         let mut h = x;
         for (i, conv) in self.convs.iter().enumerate() {
-            h = hook(i, relu(conv.forward(h)));
+            h = hook(i, conv2d_relu(conv, h, self.conv));
         }
         h
     }

@@ -71,6 +71,7 @@
 
 pub mod baselines;
 pub mod cnn;
+pub mod conv;
 pub mod dist;
 pub mod error;
 pub mod film;
@@ -87,6 +88,7 @@ pub use baselines::{
     CareBody, CareConfig, NaiveBody, NaiveConfig, SoftModuleBody, SoftModuleConfig,
 };
 pub use cnn::{CnnConfig, CnnEncoder};
+pub use conv::ConvImpl;
 pub use dist::{Actions, DistParams, NoiseKind, draw_noise};
 pub use error::PolicyError;
 pub use film::{FilmEncoder, FilmLayers};

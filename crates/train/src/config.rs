@@ -10,7 +10,7 @@ use siams_env::{Env, ObsMode, Scenario, Space, TaskEnv};
 use siams_ltl::Store;
 use siams_ltl::graph::Vocabulary;
 use siams_policy::{
-    ActionHead, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig, PolicyConfig,
+    ActionHead, CnnConfig, ConvImpl, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig, PolicyConfig,
 };
 use siams_spec::{Holdout, SpecRanges, SpecRegion};
 
@@ -198,6 +198,10 @@ pub struct TrainConfig {
     /// The region of the spec space held out from training and the curriculum's tests (letters
     /// θ ∈ [20°, 40°], cones θ ∈ [60°, 120°]); `null` trains on every spec.
     pub holdout: Option<Holdout>,
+    /// Which convolution the pixel CNN runs: `auto` (siams's im2col on the CPU backend,
+    /// burn's on a GPU) or `burn` (burn's conv2d everywhere). Both compute the same function;
+    /// `burn` is there to compare speed.
+    pub conv: ConvImpl,
 }
 
 impl Default for TrainConfig {
@@ -214,6 +218,7 @@ impl Default for TrainConfig {
             threads: 1,
             film_layers: None,
             holdout: Some(Holdout::default()),
+            conv: ConvImpl::Auto,
         }
     }
 }
@@ -426,6 +431,10 @@ impl TrainConfig {
             film_layers,
             vocab_size: vocab.len(),
             max_symbols: DEFAULT_PROP_SLOTS,
+            cnn: CnnConfig {
+                conv: self.conv,
+                ..CnnConfig::default()
+            },
             ..PolicyConfig::default()
         })
     }

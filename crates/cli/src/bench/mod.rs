@@ -3,6 +3,7 @@
 //! Every measurement runs a short warm-up, then its operation in batches for about `seconds`
 //! of wall-clock time; rates are operations per timed second.
 
+pub mod conv;
 pub mod env;
 pub mod ltl;
 pub mod train;

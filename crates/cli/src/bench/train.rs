@@ -5,6 +5,9 @@
 //! navigation scenario 1 with the symbol curriculum, for pixels and states. Only the update
 //! is timed (its rollout and the curriculum tests are not; tests are off).
 //!
+//! Pixels are measured with each convolution ([`ConvImpl`]: siams's im2col and burn's
+//! conv2d), states once (they have no convolution).
+//!
 //! `forward`: observations per second through one policy forward without gradients, at batch
 //! sizes [`FORWARD_BATCHES`], for pixels and states. Each timed forward builds the batch's
 //! input from host buffers through the trainer's own path ([`TaskSpace::input`]: observation
@@ -21,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use siams_env::{Env, Obs as EnvObs, ObsMode, TaskSource};
 use siams_ltl::Formula;
-use siams_policy::{ActorCritic, DistParams, Method};
+use siams_policy::{ActorCritic, ConvImpl, DistParams, Method};
 use siams_train::{HostBatch, HostObs, TaskSpace, TestConfig, TrainConfig, Trainer};
 
 use super::{BenchConfig, measure, rate, thousands};
@@ -30,8 +33,8 @@ use super::{BenchConfig, measure, rate, thousands};
 pub const FORWARD_BATCHES: [usize; 3] = [1, 16, 256];
 
 /// One measurement, printed by `--json` as `{"bench": "train", "what": "forward", "method",
-/// "obs", "batch", "threads", "per_s"}` or `{"bench": "train", "what": "ppo_update", "method",
-/// "obs", "threads", "samples_per_s"}`.
+/// "obs", "conv", "batch", "threads", "per_s"}` or `{"bench": "train", "what": "ppo_update",
+/// "method", "obs", "conv", "threads", "samples_per_s"}`.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrainMeasurement {
     /// Which benchmark: `"train"`.
@@ -42,6 +45,8 @@ pub struct TrainMeasurement {
     pub method: Method,
     /// The observation mode.
     pub obs: ObsMode,
+    /// The convolution the pixel CNN ran (`auto` for states, which have none).
+    pub conv: ConvImpl,
     /// The forward's batch size (not printed for `ppo_update`, whose batch is 2048).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batch: Option<usize>,
@@ -77,8 +82,8 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
             .num_threads(threads)
             .build()?;
         pool.install(|| -> Result<()> {
-            for &obs in update_modes {
-                let mut trainer = update_trainer(obs, config.seed)?;
+            for (obs, conv) in settings(update_modes) {
+                let mut trainer = update_trainer(obs, conv, config.seed)?;
                 let (samples, timed) = measure(config.seconds, || {
                     let m = trainer.step_blocking()?;
                     let samples = trainer.config().ppo.batch_size() as u64;
@@ -89,6 +94,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                     what: "ppo_update",
                     method: Method::Siams,
                     obs,
+                    conv,
                     batch: None,
                     threads,
                     per_s: None,
@@ -97,8 +103,8 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                     timed,
                 });
             }
-            for obs in [ObsMode::Pixels, ObsMode::State] {
-                let mut bench = ForwardBench::new(obs, Method::Siams, config.seed)?;
+            for (obs, conv) in settings(&[ObsMode::Pixels, ObsMode::State]) {
+                let mut bench = ForwardBench::new(obs, conv, Method::Siams, config.seed)?;
                 for batch in FORWARD_BATCHES {
                     let (samples, timed) = measure(config.seconds, || bench.forward(batch))?;
                     out.push(TrainMeasurement {
@@ -106,6 +112,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                         what: "forward",
                         method: Method::Siams,
                         obs,
+                        conv,
                         batch: Some(batch),
                         threads,
                         per_s: Some(rate(samples, timed)),
@@ -121,10 +128,23 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
     Ok(out)
 }
 
+/// Each observation mode with each convolution it can run.
+fn settings(modes: &[ObsMode]) -> Vec<(ObsMode, ConvImpl)> {
+    let mut out = Vec::new();
+    for &obs in modes {
+        match obs {
+            ObsMode::Pixels => out.extend(ConvImpl::ALL.map(|conv| (obs, conv))),
+            ObsMode::State => out.push((obs, ConvImpl::Auto)),
+        }
+    }
+    out
+}
+
 /// A trainer with the default PPO batch and no curriculum tests, for `ppo_update`.
-fn update_trainer(obs: ObsMode, seed: u64) -> Result<Trainer> {
+fn update_trainer(obs: ObsMode, conv: ConvImpl, seed: u64) -> Result<Trainer> {
     let config = TrainConfig {
         obs,
+        conv,
         seed,
         total_steps: Some(u64::MAX),
         test: TestConfig {
@@ -159,10 +179,11 @@ struct ForwardBench {
 }
 
 impl ForwardBench {
-    fn new(obs_mode: ObsMode, method: Method, seed: u64) -> Result<Self> {
+    fn new(obs_mode: ObsMode, conv: ConvImpl, method: Method, seed: u64) -> Result<Self> {
         let batch = *FORWARD_BATCHES.iter().max().unwrap_or(&1);
         let train = TrainConfig {
             obs: obs_mode,
+            conv,
             method,
             ..TrainConfig::default()
         };
@@ -232,15 +253,16 @@ impl ForwardBench {
 /// The measurements as a table a person reads.
 pub fn table(measurements: &[TrainMeasurement]) -> String {
     let mut out = format!(
-        "{:<8} {:<7} {:<9} {:>6} {:>8} {:>14} {:>10} {:>10}\n",
-        "what", "method", "obs", "batch", "threads", "samples/s", "samples", "timed"
+        "{:<10} {:<7} {:<7} {:<5} {:>6} {:>8} {:>14} {:>10} {:>10}\n",
+        "what", "method", "obs", "conv", "batch", "threads", "samples/s", "samples", "timed"
     );
     for m in measurements {
         out.push_str(&format!(
-            "{:<8} {:<7} {:<9} {:>6} {:>8} {:>14} {:>10} {:>8.3} s\n",
+            "{:<10} {:<7} {:<7} {:<5} {:>6} {:>8} {:>14} {:>10} {:>8.3} s\n",
             m.what,
             format!("{:?}", m.method).to_lowercase(),
             format!("{:?}", m.obs).to_lowercase(),
+            m.conv.name(),
             m.batch.map_or_else(|| "2048".to_owned(), |b| b.to_string()),
             m.threads,
             thousands(m.per_s.or(m.samples_per_s).unwrap_or(0)),
@@ -262,7 +284,8 @@ mod tests {
             seed: 2,
         };
         let measurements = run_with(&config, &[ObsMode::State]).unwrap();
-        let per_thread_count = 1 + 2 * FORWARD_BATCHES.len();
+        // One update (state) and forwards for pixels with both convolutions and for states.
+        let per_thread_count = 1 + 3 * FORWARD_BATCHES.len();
         assert_eq!(measurements.len(), per_thread_count * thread_counts().len());
         for m in &measurements {
             let json = serde_json::to_value(m).unwrap();
@@ -277,7 +300,7 @@ mod tests {
                 assert_eq!(
                     keys,
                     [
-                        "batch", "bench", "method", "obs", "per_s", "threads", "what"
+                        "batch", "bench", "conv", "method", "obs", "per_s", "threads", "what"
                     ]
                 );
             } else {
@@ -285,7 +308,15 @@ mod tests {
                 assert!(m.samples >= 2048 && m.samples_per_s > Some(0), "{m:?}");
                 assert_eq!(
                     keys,
-                    ["bench", "method", "obs", "samples_per_s", "threads", "what"]
+                    [
+                        "bench",
+                        "conv",
+                        "method",
+                        "obs",
+                        "samples_per_s",
+                        "threads",
+                        "what"
+                    ]
                 );
             }
         }

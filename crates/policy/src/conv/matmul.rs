@@ -1,0 +1,149 @@
+//! A bounds-checked, single-threaded matrix product over `f32` slices (the `gemm` crate's
+//! kernels; the convolution parallelises over samples itself).
+
+/// A read-only strided view of a `rows × cols` matrix inside a slice: element `(i, j)` is
+/// `data[i · row_stride + j · col_stride]`.
+#[derive(Clone, Copy, Debug)]
+pub struct MatRef<'a> {
+    data: &'a [f32],
+    rows: usize,
+    cols: usize,
+    row_stride: usize,
+    col_stride: usize,
+}
+
+impl<'a> MatRef<'a> {
+    /// A row-major `rows × cols` matrix at the start of `data`.
+    pub fn row_major(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Self::strided(data, rows, cols, cols, 1)
+    }
+
+    /// The transpose of the row-major `cols × rows` matrix at the start of `data`, viewed as
+    /// `rows × cols` without copying.
+    pub fn transposed(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        Self::strided(data, rows, cols, 1, rows)
+    }
+
+    /// A view with explicit strides.
+    ///
+    /// # Panics
+    /// If the last element lies beyond `data`.
+    pub fn strided(
+        data: &'a [f32],
+        rows: usize,
+        cols: usize,
+        row_stride: usize,
+        col_stride: usize,
+    ) -> Self {
+        if rows > 0 && cols > 0 {
+            let last = (rows - 1) * row_stride + (cols - 1) * col_stride;
+            assert!(
+                last < data.len(),
+                "a {rows}×{cols} matrix with strides ({row_stride}, {col_stride}) needs {} \
+                 elements, the slice has {}",
+                last + 1,
+                data.len()
+            );
+        }
+        MatRef {
+            data,
+            rows,
+            cols,
+            row_stride,
+            col_stride,
+        }
+    }
+}
+
+/// `dst = a · b`, or `dst += a · b` when `accumulate`; `dst` is row-major `a.rows × b.cols`.
+///
+/// # Panics
+/// If the shapes do not chain or `dst` is shorter than the product.
+pub fn matmul(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
+    let (m, k, n) = (a.rows, a.cols, b.cols);
+    assert_eq!(b.rows, k, "matmul: {m}×{k} times {}×{n}", b.rows);
+    assert!(
+        dst.len() >= m * n,
+        "matmul: the product is {m}×{n}, the destination holds {}",
+        dst.len()
+    );
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            dst[..m * n].fill(0.0);
+        }
+        return;
+    }
+    // SAFETY: every index the kernel reads or writes lies inside its slice: `MatRef` checked
+    // the last element of `a` and `b` at construction, `dst` holds `m · n` row-major elements
+    // (checked above), the strides are non-negative, and `dst` is borrowed mutably, so it
+    // aliases neither input.
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            dst.as_mut_ptr(),
+            1,
+            n as isize,
+            accumulate,
+            a.data.as_ptr(),
+            a.col_stride as isize,
+            a.row_stride as isize,
+            b.data.as_ptr(),
+            b.col_stride as isize,
+            b.row_stride as isize,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(a: &[f32], m: usize, k: usize, b: &[f32], n: usize) -> Vec<f32> {
+        let mut out = vec![0.0; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                out[i * n + j] = (0..k).map(|l| a[i * k + l] * b[l * n + j]).sum();
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn products_match_the_definition_plain_transposed_and_accumulated() {
+        let (m, k, n) = (5, 7, 3);
+        let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.91).cos()).collect();
+        let expect = naive(&a, m, k, &b, n);
+
+        let mut dst = vec![f32::NAN; m * n];
+        matmul(&mut dst, MatRef::row_major(&a, m, k), MatRef::row_major(&b, k, n), false);
+        for (x, y) in dst.iter().zip(&expect) {
+            assert!((x - y).abs() < 1e-5, "{x} vs {y}");
+        }
+
+        // bᵀ stored row-major as n × k, read back transposed.
+        let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
+        let mut acc = expect.clone();
+        matmul(&mut acc, MatRef::row_major(&a, m, k), MatRef::transposed(&bt, k, n), true);
+        for (x, y) in acc.iter().zip(&expect) {
+            assert!((x - 2.0 * y).abs() < 1e-5, "{x} vs 2·{y}");
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "needs 15 elements")]
+    fn a_view_past_its_slice_is_refused() {
+        MatRef::row_major(&[0.0; 12], 3, 5);
+    }
+}
