@@ -10,7 +10,8 @@ use siams_env::{Env, ObsMode, Scenario, Space, TaskEnv};
 use siams_ltl::Store;
 use siams_ltl::graph::Vocabulary;
 use siams_policy::{
-    ActionHead, CnnConfig, ConvImpl, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig, PolicyConfig,
+    ActionHead, CnnConfig, ConvImpl, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig,
+    PolicyConfig,
 };
 use siams_spec::{Holdout, SpecRanges, SpecRegion};
 

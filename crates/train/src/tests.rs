@@ -344,6 +344,63 @@ fn a_pixel_run_steps_and_tests() {
     assert!(m.value_loss.is_finite());
 }
 
+/// siams's im2col convolution and burn's conv2d train the same: two pixel updates from the
+/// same seed give the same losses and gradient norms to 1e-5.
+#[test]
+fn both_convolutions_give_the_same_pixel_training_steps() {
+    let run = |conv: siams_policy::ConvImpl| {
+        let config = TrainConfig {
+            obs: ObsMode::Pixels,
+            conv,
+            ppo: PpoConfig {
+                envs: 2,
+                steps: 6,
+                minibatch_size: 6,
+                epochs: 2,
+                ..PpoConfig::default()
+            },
+            test: TestConfig {
+                every_updates: 0,
+                ..TestConfig::default()
+            },
+            total_steps: Some(24),
+            ..tiny(Method::Siams)
+        };
+        let mut t = Trainer::new(config).unwrap();
+        (0..2)
+            .map(|_| {
+                let m = t.step_blocking().unwrap();
+                [
+                    m.policy_loss,
+                    m.value_loss,
+                    m.entropy,
+                    m.approx_kl,
+                    m.grad_norm,
+                ]
+            })
+            .collect::<Vec<_>>()
+    };
+    let ours = run(siams_policy::ConvImpl::Auto);
+    let burns = run(siams_policy::ConvImpl::Burn);
+    for (update, (a, b)) in ours.iter().zip(&burns).enumerate() {
+        for (what, (x, y)) in [
+            "policy loss",
+            "value loss",
+            "entropy",
+            "approx KL",
+            "grad norm",
+        ]
+        .iter()
+        .zip(a.iter().zip(b))
+        {
+            assert!(
+                (x - y).abs() <= 1e-5 * y.abs().max(1.0),
+                "update {update}, {what}: {x} (im2col) vs {y} (burn)"
+            );
+        }
+    }
+}
+
 #[test]
 fn a_trainer_can_move_to_another_thread() {
     fn send<T: Send>() {}

@@ -43,7 +43,11 @@ fn geometry(x: &FlexTensor, weight: &FlexTensor, stride: [usize; 2]) -> ConvGeom
 
 /// The tensor's elements in row-major order (copied only when it is not contiguous).
 fn contiguous(t: FlexTensor) -> FlexTensor {
-    if t.is_contiguous() { t } else { t.to_contiguous() }
+    if t.is_contiguous() {
+        t
+    } else {
+        t.to_contiguous()
+    }
 }
 
 fn values(t: &FlexTensor) -> &[f32] {

@@ -142,15 +142,18 @@ pub fn backward(
     grad_output: &[f32],
     want_input: bool,
 ) -> ConvGradients {
-    let (k, p, out_len, in_len) = (
-        g.patch_len(),
-        g.out_pixels(),
-        g.output_len(),
-        g.input_len(),
-    );
+    let (k, p, out_len, in_len) = (g.patch_len(), g.out_pixels(), g.output_len(), g.input_len());
     check(g, x, weight);
-    assert_eq!(output.len(), g.batch * out_len, "conv backward: output length");
-    assert_eq!(grad_output.len(), g.batch * out_len, "conv backward: gradient length");
+    assert_eq!(
+        output.len(),
+        g.batch * out_len,
+        "conv backward: output length"
+    );
+    assert_eq!(
+        grad_output.len(),
+        g.batch * out_len,
+        "conv backward: gradient length"
+    );
 
     let chunks = g.batch.div_ceil(CHUNK);
     let (w_len, c_out) = (g.weight_len(), g.out_channels);
@@ -163,7 +166,11 @@ pub fn backward(
         .zip(bias_parts.chunks_mut(c_out))
         .zip(output.chunks(samples).zip(grad_output.chunks(samples)))
         .zip(x.chunks(CHUNK * in_len))
-        .zip(chunked_opt(input_grad.as_deref_mut(), CHUNK * in_len, chunks))
+        .zip(chunked_opt(
+            input_grad.as_deref_mut(),
+            CHUNK * in_len,
+            chunks,
+        ))
         .map(|((((dw, db), (out, dout)), x), dx)| (dw, db, out, dout, x, dx))
         .collect();
     for_each_parallel(
@@ -438,7 +445,11 @@ mod tests {
         let b = values(g.out_channels, 2.5);
         let r = values(g.batch * g.output_len(), 3.5);
         let loss = |x: &[f64], w: &[f64], b: &[f64]| -> f64 {
-            direct(&g, x, w, b).iter().zip(&r).map(|(o, r)| o * f64::from(*r)).sum()
+            direct(&g, x, w, b)
+                .iter()
+                .zip(&r)
+                .map(|(o, r)| o * f64::from(*r))
+                .sum()
         };
         let out = forward(&g, &x, &w, &b);
         let grads = backward(&g, &x, &w, &out, &r, true);
@@ -454,7 +465,10 @@ mod tests {
             (at(eps) - at(-eps)) / (2.0 * eps)
         };
         let near = |a: f32, e: f64, what: String| {
-            assert!((f64::from(a) - e).abs() < 1e-3, "{what}: {a} vs finite difference {e}");
+            assert!(
+                (f64::from(a) - e).abs() < 1e-3,
+                "{what}: {a} vs finite difference {e}"
+            );
         };
         let dx = grads.input.as_ref().unwrap();
         for i in (0..x.len()).step_by(7) {
@@ -501,10 +515,22 @@ mod tests {
         let g = geometry();
         assert_eq!(g.output(), Some([4, 7]));
         for bad in [
-            ConvGeometry { kernel: [10, 2], ..g },
-            ConvGeometry { stride: [0, 1], ..g },
-            ConvGeometry { in_channels: 0, ..g },
-            ConvGeometry { out_channels: 0, ..g },
+            ConvGeometry {
+                kernel: [10, 2],
+                ..g
+            },
+            ConvGeometry {
+                stride: [0, 1],
+                ..g
+            },
+            ConvGeometry {
+                in_channels: 0,
+                ..g
+            },
+            ConvGeometry {
+                out_channels: 0,
+                ..g
+            },
         ] {
             assert_eq!(bad.output(), None, "{bad:?}");
             assert_eq!(bad.out_pixels(), 0);

@@ -127,7 +127,12 @@ mod tests {
         let expect = naive(&a, m, k, &b, n);
 
         let mut dst = vec![f32::NAN; m * n];
-        matmul(&mut dst, MatRef::row_major(&a, m, k), MatRef::row_major(&b, k, n), false);
+        matmul(
+            &mut dst,
+            MatRef::row_major(&a, m, k),
+            MatRef::row_major(&b, k, n),
+            false,
+        );
         for (x, y) in dst.iter().zip(&expect) {
             assert!((x - y).abs() < 1e-5, "{x} vs {y}");
         }
@@ -135,7 +140,12 @@ mod tests {
         // bᵀ stored row-major as n × k, read back transposed.
         let bt: Vec<f32> = (0..n * k).map(|i| b[(i % k) * n + i / k]).collect();
         let mut acc = expect.clone();
-        matmul(&mut acc, MatRef::row_major(&a, m, k), MatRef::transposed(&bt, k, n), true);
+        matmul(
+            &mut acc,
+            MatRef::row_major(&a, m, k),
+            MatRef::transposed(&bt, k, n),
+            true,
+        );
         for (x, y) in acc.iter().zip(&expect) {
             assert!((x - 2.0 * y).abs() < 1e-5, "{x} vs 2·{y}");
         }

@@ -131,11 +131,19 @@ mod tests {
                 .init(&device);
             let x = Tensor::random([batch, cin, h, w], Distribution::Normal(0.0, 1.0), &device);
             let [_, _, oh, ow] = conv.forward(x.clone()).dims();
-            let r = Tensor::random([batch, cout, oh, ow], Distribution::Normal(0.0, 1.0), &device);
+            let r = Tensor::random(
+                [batch, cout, oh, ow],
+                Distribution::Normal(0.0, 1.0),
+                &device,
+            );
             let ours = run(&conv, &x, &r, ConvImpl::Auto);
             let burns = run(&conv, &x, &r, ConvImpl::Burn);
-            let case = format!("{batch}×{cin}×{h}×{w} → {cout}, kernel {kernel:?}, stride {stride:?}");
-            for (what, (a, b)) in ["output", "∂x", "∂W", "∂b"].iter().zip(ours.iter().zip(&burns)) {
+            let case =
+                format!("{batch}×{cin}×{h}×{w} → {cout}, kernel {kernel:?}, stride {stride:?}");
+            for (what, (a, b)) in ["output", "∂x", "∂W", "∂b"]
+                .iter()
+                .zip(ours.iter().zip(&burns))
+            {
                 assert_close(a, b, &format!("{case}: {what}"));
             }
         }
@@ -169,7 +177,9 @@ mod tests {
         assert!(!im2col_applies(&padded, &x));
         let out = conv2d_relu(&padded, x.clone(), ConvImpl::Auto);
         assert_eq!(out.dims(), [2, 3, 6, 6]);
-        let no_bias = Conv2dConfig::new([2, 3], [3, 3]).with_bias(false).init(&device);
+        let no_bias = Conv2dConfig::new([2, 3], [3, 3])
+            .with_bias(false)
+            .init(&device);
         assert!(!im2col_applies(&no_bias, &x));
         let plain = Conv2dConfig::new([2, 3], [3, 3]).init(&device);
         assert!(im2col_applies(&plain, &x));
