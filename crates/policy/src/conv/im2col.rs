@@ -121,7 +121,7 @@ pub fn forward(g: &ConvGeometry, x: &[f32], weight: &[f32], bias: &[f32]) -> Vec
             );
             for (row, &b) in out.chunks_mut(p).zip(bias) {
                 for v in row {
-                    *v = (*v + b).max(0.0);
+                    *v = relu(*v + b);
                 }
             }
         },
@@ -186,7 +186,8 @@ pub fn backward(
                 let out = &out[i * out_len..(i + 1) * out_len];
                 let dout = &dout[i * out_len..(i + 1) * out_len];
                 for ((gv, &o), &d) in s.grad.iter_mut().zip(out).zip(dout) {
-                    *gv = if o > 0.0 { d } else { 0.0 };
+                    // ReLU's gradient passes where the output is not `≤ 0` (NaN too).
+                    *gv = if o <= 0.0 { 0.0 } else { d };
                 }
                 for (b, row) in db.iter_mut().zip(s.grad.chunks(p)) {
                     *b += row.iter().sum::<f32>();
@@ -220,6 +221,12 @@ pub fn backward(
         weight: sum_parts(&weight_parts, w_len),
         bias: sum_parts(&bias_parts, c_out),
     }
+}
+
+/// ReLU that lets NaN through (as burn's does), so a diverged network stays visibly NaN
+/// instead of turning into zeros.
+fn relu(y: f32) -> f32 {
+    if y <= 0.0 { 0.0 } else { y }
 }
 
 /// One worker's matrices in the backward.
@@ -508,6 +515,22 @@ mod tests {
             })
         };
         assert_eq!(run(1), run(3));
+    }
+
+    #[test]
+    fn a_nan_input_gives_nan_outputs_not_zeros() {
+        let g = geometry();
+        let mut x = values(g.batch * g.input_len(), 0.0);
+        x[0] = f32::NAN;
+        let w = values(g.weight_len(), 1.0);
+        let b = values(g.out_channels, 2.0);
+        let out = forward(&g, &x, &w, &b);
+        // The first sample's top-left output pixel reads x[0] in every output channel.
+        let p = g.out_pixels();
+        for c in 0..g.out_channels {
+            assert!(out[c * p].is_nan(), "channel {c}: {}", out[c * p]);
+        }
+        assert!(out[g.output_len()..].iter().all(|v| v.is_finite()));
     }
 
     #[test]
