@@ -5,7 +5,8 @@
 //
 // Trains navigation scenario 1 with SIAMS in the page's worker on the CPU backend (one thread,
 // as wasm has) and prints one JSON line: the median environment steps per second (rollout and
-// update, the panel's figure) over the updates after the first, which also pays for warm-up.
+// update, the panel's figure) over the updates after the first, which also pays for warm-up,
+// and each update's rollout and PPO-update seconds.
 // The native figure to compare with is `siams train --threads 1` with the same settings (its
 // metrics.jsonl's `sps`).
 
@@ -40,6 +41,7 @@ try {
     'train-test-every': 0,
   });
   const speeds = [];
+  const phases = [];
   await page.getByTestId('train-start').click();
   let seen = 0;
   while (seen < updates) {
@@ -47,6 +49,7 @@ try {
     const s = await page.evaluate(() => window.siamsTrain.state());
     seen = s.updates;
     speeds.push(s.last.sps);
+    phases.push([s.last.rollout_seconds, s.last.update_seconds]);
   }
   const later = speeds.slice(1).sort((a, b) => a - b);
   const median = later[Math.floor(later.length / 2)];
@@ -63,6 +66,8 @@ try {
     updates: seen,
     median_sps: Math.round(median),
     sps: speeds.map(Math.round),
+    // Per update: [rollout, PPO update] wall-clock seconds.
+    seconds: phases.map(([r, u]) => [Number(r.toFixed(2)), Number(u.toFixed(2))]),
     wasm,
     errors,
   }));
