@@ -129,7 +129,8 @@ struct TrainArgs {
     /// Write the checkpoint every this many updates (and at the end).
     #[arg(long, default_value_t = 10)]
     checkpoint_every: u64,
-    /// Threads stepping the environments [default: 1].
+    /// Threads the run uses: the environments step on them and the CPU backend computes on
+    /// them [default: 1].
     #[arg(long)]
     threads: Option<usize>,
     /// A JSON file of config fields (e.g. {"ppo": {"lr": 0.001}}); flags given win.

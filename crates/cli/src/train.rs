@@ -116,8 +116,13 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     let bar = progress_bar(request.progress, total, trainer.env_steps(), "steps");
     let started = web_time::Instant::now();
     let every = request.checkpoint_every.max(1);
+    // The CPU backend computes on `threads` threads too (its kernels run on the current rayon
+    // pool), so a run asked for one thread uses one core.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(trainer.config().threads)
+        .build()?;
     while !trainer.done() {
-        let m = trainer.step_blocking()?;
+        let m = pool.install(|| trainer.step_blocking())?;
         serde_json::to_writer(&mut metrics, &m)?;
         metrics.write_all(b"\n")?;
         if m.update.is_multiple_of(every) {

@@ -191,7 +191,8 @@ pub struct TrainConfig {
     pub ppo: PpoConfig,
     /// The curriculum's tests.
     pub test: TestConfig,
-    /// Threads stepping the environments natively (1; wasm always uses 1).
+    /// Threads natively: the environments step on them, and `siams train` runs the CPU
+    /// backend's kernels on as many (1; wasm always uses 1).
     pub threads: usize,
     /// Which state-encoder layers FiLM modulates; unset is the scenario's default, the
     /// paper's best (the last layer for navigation, all three for the arm).
