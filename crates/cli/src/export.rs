@@ -44,7 +44,7 @@ pub fn export_policy(request: &ExportRequest, out: &mut dyn Write) -> Result<()>
     let bytes = std::fs::read(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
     let mut parts =
         read_policy(&bytes).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    let mut trainer = load_policy(path)?;
+    let mut trainer = load_policy(path, request.eval.device)?;
     let mut summary = |holdout| -> Result<EvalSummary> {
         let eval = EvalRequest {
             holdout,

@@ -22,6 +22,7 @@
 //! automaton over its limits, bad command-line arguments) and 1 for any other failure.
 
 mod bench;
+mod device;
 mod embed;
 mod env;
 mod export;
@@ -46,6 +47,7 @@ use siams_env::view::View;
 use siams_ltl::automaton::AutomatonLimits;
 use siams_ltl::sample::Sampler;
 
+use crate::device::DeviceArg;
 use crate::output::{BadInput, EXIT_BAD_INPUT, EXIT_FAILURE};
 
 /// mimalloc reuses freed memory, so the CPU backend's large per-step tensors do not fault
@@ -139,6 +141,10 @@ struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Where to train: cpu, or with the `gpu` feature wgpu, vulkan or lavapipe (a checkpoint
+    /// trained on any of them resumes or acts on any other).
+    #[arg(long, value_enum, default_value_t = DeviceArg::Cpu)]
+    device: DeviceArg,
 }
 
 /// The arguments of `siams eval`.
@@ -177,6 +183,9 @@ struct EvalArgs {
     /// Also write the report to this file (`siams table` reads a run folder's eval.json).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Where the policy acts: cpu, or with the `gpu` feature wgpu, vulkan or lavapipe.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Cpu)]
+    device: DeviceArg,
 }
 
 /// The arguments of `siams export-policy`.
@@ -438,7 +447,7 @@ enum BenchCommand {
     /// a full update of 2048 samples, 4 epochs, minibatch 256) and "forward" (observations per
     /// second without gradient, at batch 1, 16 and 256). Pixels run once with each
     /// convolution ("conv": "auto", siams's im2col; "burn", burn's conv2d).
-    Train(BenchArgs),
+    Train(TrainBenchArgs),
     /// The CNN's convolution layers one by one, siams's im2col against burn's conv2d.
     ///
     /// For each of the three layers of the 80×60 CNN at batch 256, on 1 and all cores:
@@ -465,6 +474,16 @@ struct BenchArgs {
     /// The seed of every measurement's random number generator.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+}
+
+/// The arguments of `siams bench train`.
+#[derive(Debug, Args)]
+struct TrainBenchArgs {
+    #[command(flatten)]
+    common: BenchArgs,
+    /// Where the policy runs: cpu, or with the `gpu` feature wgpu, vulkan or lavapipe.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Cpu)]
+    device: DeviceArg,
 }
 
 impl BenchArgs {
@@ -524,8 +543,8 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         ),
         Command::Bench(BenchCommand::Train(a)) => print_measurements(
             out,
-            a.json,
-            &bench::train::run_train(&a.config())?,
+            a.common.json,
+            &bench::train::run_train(&a.common.config(), a.device)?,
             bench::train::table,
         ),
         Command::Train(args) => run_train(args, out),
@@ -562,6 +581,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
                 spec_seed: args.spec_seed,
                 holdout: args.holdout,
                 greedy: args.greedy,
+                device: args.device,
             },
             args.out.as_deref(),
             out,
@@ -698,6 +718,7 @@ fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
         resume_steps: args.steps,
         checkpoint_every: args.checkpoint_every,
         progress: !args.quiet,
+        device: args.device,
     };
     train::train(&request, out)
 }

@@ -15,6 +15,7 @@ use serde_json::Value;
 use siams_env::{ObsMode, TaskEnv};
 use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, TrainError, Trainer};
 
+use crate::device::DeviceArg;
 use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::specs::{SpecArgs, read_specs};
@@ -46,6 +47,8 @@ pub struct TrainRequest {
     pub checkpoint_every: u64,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Where the policy trains and acts.
+    pub device: DeviceArg,
 }
 
 /// Trains until the config's step budget, checkpointing as it goes; prints one JSON line at the
@@ -61,8 +64,10 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
                 request.out.display()
             )));
         }
-        let mut trainer =
-            Trainer::load(&checkpoint).map_err(|e| bad_input(format!("--resume: {e}")))?;
+        let bytes = fs::read(&checkpoint)
+            .map_err(|e| bad_input(format!("--resume: {}: {e}", checkpoint.display())))?;
+        let mut trainer = Trainer::from_checkpoint_on(&bytes, request.device.device()?)
+            .map_err(|e| bad_input(format!("--resume: {e}")))?;
         if let Some(steps) = request.resume_steps {
             if steps < trainer.env_steps() {
                 return Err(bad_input(format!(
@@ -101,7 +106,8 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             .config
             .validate()
             .map_err(|e| bad_input(e.to_string()))?;
-        let trainer = Trainer::new(request.config.clone()).map_err(|e| bad_input(e.to_string()))?;
+        let trainer = Trainer::new_on(request.config.clone(), request.device.device()?)
+            .map_err(|e| bad_input(e.to_string()))?;
         fs::create_dir_all(&request.out)
             .with_context(|| format!("creating {}", request.out.display()))?;
         write_json_atomic(&request.out.join(CONFIG_FILE), trainer.config())?;
@@ -243,6 +249,8 @@ pub struct EvalRequest {
     pub holdout: bool,
     /// Act greedily.
     pub greedy: bool,
+    /// Where the policy acts.
+    pub device: DeviceArg,
 }
 
 /// The `siams eval` flag that sets an [`EvalConfig`] field, for the field's errors.
@@ -263,7 +271,7 @@ pub fn eval(
     save_to: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<()> {
-    let mut trainer = load_policy(checkpoint)?;
+    let mut trainer = load_policy(checkpoint, request.device)?;
     let report = evaluate(&mut trainer, request)?;
     if let Some(path) = save_to {
         write_json_atomic(path, &report)?;
@@ -271,10 +279,12 @@ pub fn eval(
     write_json_line(out, &report)
 }
 
-/// The policy of a checkpoint or policy file at `path`, in a trainer that can evaluate it.
-pub fn load_policy(path: &Path) -> Result<Trainer> {
+/// The policy of a checkpoint or policy file at `path`, in a trainer on `device` that can
+/// evaluate it.
+pub fn load_policy(path: &Path, device: DeviceArg) -> Result<Trainer> {
     let bytes = fs::read(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-    Trainer::from_policy(&bytes).map_err(|e| bad_input(format!("{}: {e}", path.display())))
+    Trainer::from_policy_on(&bytes, device.device()?)
+        .map_err(|e| bad_input(format!("{}: {e}", path.display())))
 }
 
 /// Runs `request` on `trainer`'s policy; errors name the `siams eval` flag at fault.

@@ -1083,3 +1083,41 @@ fn env_obs_shows_a_state_that_no_spec_changes() {
     assert!(stderr(&output).contains("3 values"), "{}", stderr(&output));
     bad_input(&["env", "obs", "--obs", "features"]);
 }
+
+/// Without the `gpu` feature a GPU device is refused with the build command, before anything
+/// is written.
+#[cfg(not(feature = "gpu"))]
+#[test]
+fn a_gpu_device_without_the_gpu_feature_says_how_to_build_it() {
+    let out = std::env::temp_dir().join(format!("siams-no-gpu-{}", std::process::id()));
+    let out_s = out.to_str().unwrap();
+    for args in [
+        vec![
+            "train", "--obs", "state", "--steps", "16", "--out", out_s, "--device", "wgpu",
+        ],
+        vec![
+            "eval",
+            "--checkpoint",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../../web/policies/nav1.bin"),
+            "--device",
+            "vulkan",
+        ],
+        vec![
+            "bench",
+            "train",
+            "--seconds",
+            "0.01",
+            "--device",
+            "lavapipe",
+        ],
+    ] {
+        let output = bad_input(&args);
+        assert!(
+            stderr(&output).contains("--features gpu"),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+    }
+    assert!(!out.join("checkpoint.bin").exists());
+    let _ = std::fs::remove_dir_all(&out);
+}

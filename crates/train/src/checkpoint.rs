@@ -154,8 +154,13 @@ impl Trainer {
     /// A trainer holding the policy of a policy file or a checkpoint ([`crate::read_policy`])
     /// with a fresh optimizer and no counters: what evaluations run (`siams eval`).
     pub fn from_policy(bytes: &[u8]) -> Result<Trainer, TrainError> {
+        Trainer::from_policy_on(bytes, Device::flex())
+    }
+
+    /// [`Trainer::from_policy`] on `device` (without autodiff; see [`Trainer::new_on`]).
+    pub fn from_policy_on(bytes: &[u8], device: Device) -> Result<Trainer, TrainError> {
         let parts = crate::read_policy(bytes)?;
-        let mut trainer = Trainer::build(parts.config, 0, Device::flex())?;
+        let mut trainer = Trainer::build(parts.config, 0, device)?;
         trainer.model = load_weights(trainer.model.clone(), parts.weights, &trainer.config)?;
         Ok(trainer)
     }

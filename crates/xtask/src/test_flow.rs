@@ -100,6 +100,25 @@ pub fn run(shell: &Shell) -> Result<()> {
     Ok(())
 }
 
+/// `cargo xtask test-gpu`: the GPU test of siams-cli, built with its `gpu` feature, with its
+/// output shown (it says when it skipped because the device does not run).
+pub fn run_gpu(shell: &Shell) -> Result<()> {
+    let args = [
+        "test",
+        "-p",
+        "siams-cli",
+        "--features",
+        "gpu",
+        "--test",
+        "gpu",
+        "--",
+        "--nocapture",
+    ];
+    shell
+        .run(&mut shell.cmd("cargo", &args))
+        .context("the GPU test failed")
+}
+
 /// Serves `dist/` on a free port and runs the browser tests against it with
 /// `node --test tests/browser/*.test.mjs` (the files listed explicitly, which every Node
 /// version since 20 reads the same way; a directory argument is not).

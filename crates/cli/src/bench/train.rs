@@ -28,13 +28,14 @@ use siams_policy::{ActorCritic, ConvImpl, DistParams, Method};
 use siams_train::{HostBatch, HostObs, TaskSpace, TestConfig, TrainConfig, Trainer};
 
 use super::{BenchConfig, measure, rate, thousands};
+use crate::device::DeviceArg;
 
 /// The batch sizes of the `forward` measurements.
 pub const FORWARD_BATCHES: [usize; 3] = [1, 16, 256];
 
 /// One measurement, printed by `--json` as `{"bench": "train", "what": "forward", "method",
-/// "obs", "conv", "batch", "threads", "per_s"}` or `{"bench": "train", "what": "ppo_update",
-/// "method", "obs", "conv", "threads", "samples_per_s"}`.
+/// "obs", "conv", "device", "batch", "threads", "per_s"}` or `{"bench": "train", "what":
+/// "ppo_update", "method", "obs", "conv", "device", "threads", "samples_per_s"}`.
 #[derive(Clone, Debug, Serialize)]
 pub struct TrainMeasurement {
     /// Which benchmark: `"train"`.
@@ -47,6 +48,8 @@ pub struct TrainMeasurement {
     pub obs: ObsMode,
     /// The convolution the pixel CNN ran (`auto` for states, which have none).
     pub conv: ConvImpl,
+    /// Where the policy ran (`--device`).
+    pub device: &'static str,
     /// The forward's batch size (not printed for `ppo_update`, whose batch is 2048).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batch: Option<usize>,
@@ -66,15 +69,20 @@ pub struct TrainMeasurement {
     pub timed: Duration,
 }
 
-/// Runs every measurement of `siams bench train`.
-pub fn run_train(config: &BenchConfig) -> Result<Vec<TrainMeasurement>> {
-    run_with(config, &[ObsMode::Pixels, ObsMode::State])
+/// Runs every measurement of `siams bench train` on `device`.
+pub fn run_train(config: &BenchConfig, device: DeviceArg) -> Result<Vec<TrainMeasurement>> {
+    run_with(config, device, &[ObsMode::Pixels, ObsMode::State])
 }
 
 /// The measurements, with PPO updates timed for `update_modes` only (a pixel update takes
 /// tens of seconds: the unit test skips it).
-fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainMeasurement>> {
+fn run_with(
+    config: &BenchConfig,
+    device_arg: DeviceArg,
+    update_modes: &[ObsMode],
+) -> Result<Vec<TrainMeasurement>> {
     config.check()?;
+    let device = device_arg.device()?;
     let mut out = Vec::new();
     for threads in thread_counts() {
         // burn's CPU backend runs its kernels on the current rayon pool.
@@ -83,7 +91,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
             .build()?;
         pool.install(|| -> Result<()> {
             for (obs, conv) in settings(update_modes) {
-                let mut trainer = update_trainer(obs, conv, config.seed)?;
+                let mut trainer = update_trainer(obs, conv, config.seed, &device)?;
                 let (samples, timed) = measure(config.seconds, || {
                     let m = trainer.step_blocking()?;
                     let samples = trainer.config().ppo.batch_size() as u64;
@@ -95,6 +103,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                     method: Method::Siams,
                     obs,
                     conv,
+                    device: device_arg.name(),
                     batch: None,
                     threads,
                     per_s: None,
@@ -104,7 +113,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                 });
             }
             for (obs, conv) in settings(&[ObsMode::Pixels, ObsMode::State]) {
-                let mut bench = ForwardBench::new(obs, conv, Method::Siams, config.seed)?;
+                let mut bench = ForwardBench::new(obs, conv, Method::Siams, config.seed, &device)?;
                 for batch in FORWARD_BATCHES {
                     let (samples, timed) = measure(config.seconds, || bench.forward(batch))?;
                     out.push(TrainMeasurement {
@@ -113,6 +122,7 @@ fn run_with(config: &BenchConfig, update_modes: &[ObsMode]) -> Result<Vec<TrainM
                         method: Method::Siams,
                         obs,
                         conv,
+                        device: device_arg.name(),
                         batch: Some(batch),
                         threads,
                         per_s: Some(rate(samples, timed)),
@@ -141,7 +151,7 @@ fn settings(modes: &[ObsMode]) -> Vec<(ObsMode, ConvImpl)> {
 }
 
 /// A trainer with the default PPO batch and no curriculum tests, for `ppo_update`.
-fn update_trainer(obs: ObsMode, conv: ConvImpl, seed: u64) -> Result<Trainer> {
+fn update_trainer(obs: ObsMode, conv: ConvImpl, seed: u64, device: &Device) -> Result<Trainer> {
     let config = TrainConfig {
         obs,
         conv,
@@ -153,7 +163,7 @@ fn update_trainer(obs: ObsMode, conv: ConvImpl, seed: u64) -> Result<Trainer> {
         },
         ..TrainConfig::default()
     };
-    Ok(Trainer::new(config)?)
+    Ok(Trainer::new_on(config, device.clone())?)
 }
 
 /// 1, and every core when there are more.
@@ -179,7 +189,13 @@ struct ForwardBench {
 }
 
 impl ForwardBench {
-    fn new(obs_mode: ObsMode, conv: ConvImpl, method: Method, seed: u64) -> Result<Self> {
+    fn new(
+        obs_mode: ObsMode,
+        conv: ConvImpl,
+        method: Method,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self> {
         let batch = *FORWARD_BATCHES.iter().max().unwrap_or(&1);
         let train = TrainConfig {
             obs: obs_mode,
@@ -208,7 +224,7 @@ impl ForwardBench {
             formulas.push(task.formula);
         }
         let config = train.policy_config()?;
-        let device = Device::flex();
+        let device = device.clone();
         let policy = config.init(&device)?;
         Ok(ForwardBench {
             device,
@@ -253,16 +269,26 @@ impl ForwardBench {
 /// The measurements as a table a person reads.
 pub fn table(measurements: &[TrainMeasurement]) -> String {
     let mut out = format!(
-        "{:<10} {:<7} {:<7} {:<5} {:>6} {:>8} {:>14} {:>10} {:>10}\n",
-        "what", "method", "obs", "conv", "batch", "threads", "samples/s", "samples", "timed"
+        "{:<10} {:<7} {:<7} {:<5} {:<8} {:>6} {:>8} {:>14} {:>10} {:>10}\n",
+        "what",
+        "method",
+        "obs",
+        "conv",
+        "device",
+        "batch",
+        "threads",
+        "samples/s",
+        "samples",
+        "timed"
     );
     for m in measurements {
         out.push_str(&format!(
-            "{:<10} {:<7} {:<7} {:<5} {:>6} {:>8} {:>14} {:>10} {:>8.3} s\n",
+            "{:<10} {:<7} {:<7} {:<5} {:<8} {:>6} {:>8} {:>14} {:>10} {:>8.3} s\n",
             m.what,
             format!("{:?}", m.method).to_lowercase(),
             format!("{:?}", m.obs).to_lowercase(),
             m.conv.name(),
+            m.device,
             m.batch.map_or_else(|| "2048".to_owned(), |b| b.to_string()),
             m.threads,
             thousands(m.per_s.or(m.samples_per_s).unwrap_or(0)),
@@ -283,7 +309,7 @@ mod tests {
             seconds: 0.001,
             seed: 2,
         };
-        let measurements = run_with(&config, &[ObsMode::State]).unwrap();
+        let measurements = run_with(&config, DeviceArg::Cpu, &[ObsMode::State]).unwrap();
         // One update (state) and forwards for pixels with both convolutions and for states.
         let per_thread_count = 1 + 3 * FORWARD_BATCHES.len();
         assert_eq!(measurements.len(), per_thread_count * thread_counts().len());
@@ -300,7 +326,8 @@ mod tests {
                 assert_eq!(
                     keys,
                     [
-                        "batch", "bench", "conv", "method", "obs", "per_s", "threads", "what"
+                        "batch", "bench", "conv", "device", "method", "obs", "per_s", "threads",
+                        "what"
                     ]
                 );
             } else {
@@ -311,6 +338,7 @@ mod tests {
                     [
                         "bench",
                         "conv",
+                        "device",
                         "method",
                         "obs",
                         "samples_per_s",
