@@ -147,11 +147,6 @@ impl CnnEncoder {
         self.input_shape
     }
 
-    /// Which convolution runs.
-    pub fn conv_impl(&self) -> ConvImpl {
-        self.conv
-    }
-
     /// `[channels, height, width]` after each layer.
     pub fn layer_shapes(&self) -> &[[usize; 3]] {
         &self.layer_shapes

@@ -312,46 +312,44 @@ fn phase_offset(g: &ConvGeometry, c: usize, y: usize, j: usize) -> usize {
     ((c * h + y) * sw + j % sw) * wq + j / sw
 }
 
-/// One sample's patches, `col[(c, i, j), (oy, ox)] = x[c, oy·s_h + i, ox·s_w + j]`, from its
-/// phase-split input.
-fn im2col(g: &ConvGeometry, phases: &[f32], col: &mut [f32]) {
+/// Calls `visit(col_start, phase_start)` for every run of `W_out` entries the column matrix
+/// holds, in its order: patch row `(c, i, j)`, output row `oy`, whose entries sit at
+/// `col[col_start..]` and come from `phases[phase_start..]` (both contiguous).
+fn for_each_run(g: &ConvGeometry, mut visit: impl FnMut(usize, usize)) {
     let [kh, kw] = g.kernel;
     let sh = g.stride[0];
     let [oh, ow] = g.output().expect("checked geometry");
-    let mut rows = col.chunks_exact_mut(oh * ow);
+    let mut col_start = 0;
     for c in 0..g.in_channels {
         for i in 0..kh {
             for j in 0..kw {
-                let row = rows.next().expect("K rows");
-                for (oy, out) in row.chunks_exact_mut(ow).enumerate() {
-                    let start = phase_offset(g, c, oy * sh + i, j);
-                    out.copy_from_slice(&phases[start..start + ow]);
+                for oy in 0..oh {
+                    visit(col_start, phase_offset(g, c, oy * sh + i, j));
+                    col_start += ow;
                 }
             }
         }
     }
 }
 
+/// One sample's patches, `col[(c, i, j), (oy, ox)] = x[c, oy·s_h + i, ox·s_w + j]`, from its
+/// phase-split input.
+fn im2col(g: &ConvGeometry, phases: &[f32], col: &mut [f32]) {
+    let ow = g.output().expect("checked geometry")[1];
+    for_each_run(g, |at, from| {
+        col[at..at + ow].copy_from_slice(&phases[from..from + ow]);
+    });
+}
+
 /// The adjoint of [`im2col`]: adds every patch entry of `col` back into the phase-split
 /// gradient `phases` (one sample).
 fn col2im(g: &ConvGeometry, col: &[f32], phases: &mut [f32]) {
-    let [kh, kw] = g.kernel;
-    let sh = g.stride[0];
-    let [oh, ow] = g.output().expect("checked geometry");
-    let mut rows = col.chunks_exact(oh * ow);
-    for c in 0..g.in_channels {
-        for i in 0..kh {
-            for j in 0..kw {
-                let row = rows.next().expect("K rows");
-                for (oy, src) in row.chunks_exact(ow).enumerate() {
-                    let start = phase_offset(g, c, oy * sh + i, j);
-                    for (d, v) in phases[start..start + ow].iter_mut().zip(src) {
-                        *d += v;
-                    }
-                }
-            }
+    let ow = g.output().expect("checked geometry")[1];
+    for_each_run(g, |at, to| {
+        for (d, v) in phases[to..to + ow].iter_mut().zip(&col[at..at + ow]) {
+            *d += v;
         }
-    }
+    });
 }
 
 /// Runs `body(scratch, item)` for every item, in parallel natively (one scratch per worker

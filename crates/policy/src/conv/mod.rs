@@ -48,11 +48,12 @@ impl ConvImpl {
 
 /// `relu(conv(x))` for one layer, by `imp` (see the module docs).
 pub fn conv2d_relu(conv: &Conv2d, x: Tensor<4>, imp: ConvImpl) -> Tensor<4> {
-    if imp == ConvImpl::Auto && im2col_applies(conv, &x) {
+    let weight = conv.weight.val();
+    if imp == ConvImpl::Auto && im2col_applies(conv, &weight, &x) {
         let bias = conv.bias.as_ref().expect("checked").val();
         Tensor::from_dispatch(<Dispatch as ConvReluBackend>::conv2d_relu(
             x.into_dispatch(),
-            conv.weight.val().into_dispatch(),
+            weight.into_dispatch(),
             bias.into_dispatch(),
             conv.stride[0],
             conv.stride[1],
@@ -65,8 +66,7 @@ pub fn conv2d_relu(conv: &Conv2d, x: Tensor<4>, imp: ConvImpl) -> Tensor<4> {
 /// Whether the im2col convolution covers this layer and input: the Flex backend (with or
 /// without autodiff), `f32`, valid padding, unit dilation, one group, a bias, and a kernel
 /// that fits the input.
-fn im2col_applies(conv: &Conv2d, x: &Tensor<4>) -> bool {
-    let weight = conv.weight.val();
+fn im2col_applies(conv: &Conv2d, weight: &Tensor<4>, x: &Tensor<4>) -> bool {
     let [_, _, h, w] = x.dims();
     let [_, _, kh, kw] = weight.dims();
     x.device().inner() == Device::flex()
@@ -174,14 +174,14 @@ mod tests {
             .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
             .init(&device);
         let x = Tensor::<4>::random([2, 2, 6, 6], Distribution::Normal(0.0, 1.0), &device);
-        assert!(!im2col_applies(&padded, &x));
+        assert!(!im2col_applies(&padded, &padded.weight.val(), &x));
         let out = conv2d_relu(&padded, x.clone(), ConvImpl::Auto);
         assert_eq!(out.dims(), [2, 3, 6, 6]);
         let no_bias = Conv2dConfig::new([2, 3], [3, 3])
             .with_bias(false)
             .init(&device);
-        assert!(!im2col_applies(&no_bias, &x));
+        assert!(!im2col_applies(&no_bias, &no_bias.weight.val(), &x));
         let plain = Conv2dConfig::new([2, 3], [3, 3]).init(&device);
-        assert!(im2col_applies(&plain, &x));
+        assert!(im2col_applies(&plain, &plain.weight.val(), &x));
     }
 }
