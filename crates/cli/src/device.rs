@@ -5,8 +5,10 @@
 //! runtimes): `wgpu` (whatever adapter wgpu picks: Vulkan, Metal or DX12), `vulkan` (the
 //! default Vulkan GPU) and `lavapipe` (Mesa's software Vulkan on the CPU, `apt-get install
 //! mesa-vulkan-drivers`: slow, for testing the GPU path on a machine without one). A device is
-//! tried with one small computation before a command uses it, so a missing adapter is a clear
-//! error, not a panic deep in a run.
+//! tried with one small computation before a command uses it, in a child process (`siams`
+//! running its hidden `probe-device` subcommand), so a missing adapter — or a driver that
+//! crashes the process, as Debian 12's lavapipe does with burn's kernels — is a clear error,
+//! not a panic or a segfault deep in a run.
 
 use anyhow::Result;
 use burn::tensor::Device;
@@ -39,13 +41,20 @@ impl DeviceArg {
         }
     }
 
-    /// The burn device (without autodiff), after one small computation on it succeeded.
+    /// The burn device (without autodiff), after one small computation on it succeeded in a
+    /// child process.
     pub fn device(self) -> Result<Device> {
         let device = self.unchecked()?;
         if self != DeviceArg::Cpu {
-            probe(self, &device)?;
+            probe_in_child(self)?;
         }
         Ok(device)
+    }
+
+    /// `siams probe-device NAME`: the child's side of [`DeviceArg::device`]. Runs the test
+    /// computation here, in this process.
+    pub fn probe_here(self) -> Result<()> {
+        probe(self, &self.unchecked()?)
     }
 
     #[cfg(feature = "gpu")]
@@ -69,6 +78,70 @@ impl DeviceArg {
                 other.name()
             ))),
         }
+    }
+}
+
+/// The hidden subcommand the child runs.
+pub const PROBE_SUBCOMMAND: &str = "probe-device";
+
+/// Runs [`probe`] in a child process (this executable with [`PROBE_SUBCOMMAND`]), so that a
+/// driver that kills its process takes only the child with it. When the executable cannot be
+/// started again (no `/proc`, say), the probe runs in this process instead.
+fn probe_in_child(arg: DeviceArg) -> Result<()> {
+    let output = std::env::current_exe().and_then(|exe| {
+        std::process::Command::new(exe)
+            .args([PROBE_SUBCOMMAND, arg.name()])
+            .stdin(std::process::Stdio::null())
+            .output()
+    });
+    let output = match output {
+        Ok(output) => output,
+        Err(_) => return probe(arg, &arg.unchecked()?),
+    };
+    if output.status.success() {
+        return Ok(());
+    }
+    Err(bad_input(failure_message(
+        arg,
+        &output.status,
+        &output.stderr,
+    )))
+}
+
+/// What a failed child probe means, from how it ended and what it wrote on stderr.
+fn failure_message(arg: DeviceArg, status: &std::process::ExitStatus, stderr: &[u8]) -> String {
+    let stderr = String::from_utf8_lossy(stderr);
+    // The child's own error line (a panic's report, if any, comes before it).
+    let said = stderr
+        .lines()
+        .rev()
+        .find_map(|line| line.strip_prefix("error: "));
+    match (killed_by(status), said) {
+        (Some(signal), _) => format!(
+            "--device {}: the device does not run: its driver crashed a test computation \
+             (signal {signal})",
+            arg.name()
+        ),
+        (None, Some(said)) => said.to_string(),
+        (None, None) => format!(
+            "--device {}: the device does not run: the test computation failed ({status}): {}",
+            arg.name(),
+            stderr.trim()
+        ),
+    }
+}
+
+/// The signal that ended a process, where the platform has signals.
+fn killed_by(status: &std::process::ExitStatus) -> Option<i32> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::ExitStatusExt;
+        status.signal()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = status;
+        None
     }
 }
 
@@ -118,6 +191,31 @@ mod tests {
             let err = arg.device().unwrap_err().to_string();
             assert!(err.contains("--features gpu"), "{err}");
         }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_crashed_or_failed_child_probe_says_the_device_does_not_run() {
+        use std::os::unix::process::ExitStatusExt;
+        let segfault = std::process::ExitStatus::from_raw(11);
+        let message = failure_message(DeviceArg::Lavapipe, &segfault, b"");
+        assert!(message.starts_with("--device lavapipe: the device does not run"));
+        assert!(message.contains("signal 11"), "{message}");
+
+        // Exit status 2 with the child's error line after a panic's report: that line.
+        let refused = std::process::ExitStatus::from_raw(2 << 8);
+        let stderr = b"thread 'main' panicked at wgpu.rs:1:1:\nno adapter\nerror: --device wgpu: \
+            the device does not run (no adapter)\n";
+        assert_eq!(
+            failure_message(DeviceArg::Wgpu, &refused, stderr),
+            "--device wgpu: the device does not run (no adapter)"
+        );
+        // No error line: the status and whatever the child wrote.
+        let message = failure_message(DeviceArg::Vulkan, &refused, b"oops\n");
+        assert!(
+            message.contains("exit status: 2") && message.ends_with("oops"),
+            "{message}"
+        );
     }
 
     #[test]

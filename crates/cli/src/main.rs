@@ -93,6 +93,12 @@ enum Command {
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Runs `--device`'s test computation in this process (what `device` starts as a child).
+    #[command(name = device::PROBE_SUBCOMMAND, hide = true)]
+    ProbeDevice {
+        /// The device to try.
+        device: DeviceArg,
+    },
 }
 
 /// The arguments of `siams train`. Each flag given overrides the --config file (or the
@@ -548,6 +554,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             bench::train::table,
         ),
         Command::Train(args) => run_train(args, out),
+        Command::ProbeDevice { device } => device.probe_here(),
         Command::Plot(args) => plot::plot(&args.runs, &args.out, out),
         Command::Embed(args) => embed::embed(
             &embed::EmbedRequest {

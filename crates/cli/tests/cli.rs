@@ -1084,6 +1084,13 @@ fn env_obs_shows_a_state_that_no_spec_changes() {
     bad_input(&["env", "obs", "--obs", "features"]);
 }
 
+/// `--device`'s probe, which the GPU devices run in a child process, passes on the CPU.
+#[test]
+fn the_device_probe_subcommand_passes_on_the_cpu() {
+    let output = siams(&["probe-device", "cpu"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
 /// Without the `gpu` feature a GPU device is refused with the build command, before anything
 /// is written.
 #[cfg(not(feature = "gpu"))]
@@ -1110,6 +1117,7 @@ fn a_gpu_device_without_the_gpu_feature_says_how_to_build_it() {
             "--device",
             "lavapipe",
         ],
+        vec!["probe-device", "wgpu"],
     ] {
         let output = bad_input(&args);
         assert!(

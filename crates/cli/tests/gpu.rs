@@ -56,17 +56,11 @@ fn a_gpu_trains_and_the_cpu_resumes_and_evaluates_its_checkpoint() {
             &device,
         ]);
         let stderr = text(&trained.stderr);
+        // A device that does not run — no adapter, or a driver that crashes (Debian 12's
+        // lavapipe, Mesa 22.3, segfaults inside libvulkan_lvp.so on burn 0.22.1's shaders) —
+        // is an error from `--device`'s probe, which runs in a child process.
         if trained.status.code() == Some(2) && stderr.contains("does not run") {
             eprintln!("skipped: {}", stderr.trim());
-            return;
-        }
-        // A driver that crashes the process (Debian 12's lavapipe, Mesa 22.3, segfaults inside
-        // libvulkan_lvp.so on burn 0.22.1's shaders) is a device that does not run, too.
-        if let Some(signal) = std::os::unix::process::ExitStatusExt::signal(&trained.status) {
-            eprintln!(
-                "skipped: `siams train --device {device}` was killed by signal {signal} (the \
-                 GPU driver crashed; with Mesa's lavapipe, try a newer Mesa)"
-            );
             return;
         }
         assert!(trained.status.success(), "{obs} on {device}: {stderr}");

@@ -1,6 +1,8 @@
 //! `cargo xtask test`: install what is missing, then run every check in order, stopping at the
 //! first failure.
 
+use std::time::Instant;
+
 use anyhow::{Context, Result, bail};
 
 use crate::install::{self, BROWSER_TESTS};
@@ -85,25 +87,56 @@ impl Action {
     }
 }
 
-/// Installs what is missing and runs [`STEPS`] in order.
+/// Installs what is missing and runs [`STEPS`] in order, printing how long each took (a clean
+/// CI run has 90 minutes in all: the summary says where they went).
 pub fn run(shell: &Shell) -> Result<()> {
+    let started = Instant::now();
     install::test_tools(shell).context("installing the test tools")?;
+    let mut times = vec![("installs", started.elapsed())];
     let total = STEPS.len();
     for (index, step) in STEPS.iter().enumerate() {
         let number = index + 1;
         println!("\n==> [{number}/{total}] {}", step.name);
+        let step_started = Instant::now();
         step.action
             .run(shell)
             .with_context(|| format!("step {number}/{total} `{}` failed", step.name))?;
+        let took = step_started.elapsed();
+        println!(
+            "==> [{number}/{total}] passed in {:.0} s",
+            took.as_secs_f64()
+        );
+        times.push((step.name, took));
     }
-    println!("\n==> all {total} steps passed");
+    println!(
+        "\n==> all {total} steps passed in {:.0} s:",
+        started.elapsed().as_secs_f64()
+    );
+    for (name, took) in times {
+        println!("    {:>6.0} s  {name}", took.as_secs_f64());
+    }
     Ok(())
 }
 
-/// `cargo xtask test-gpu`: the GPU test of siams-cli, built with its `gpu` feature, with its
-/// output shown (it says when it skipped because the device does not run).
+/// `cargo xtask test-gpu`: clippy over siams-cli with its `gpu` feature (the code CI's clippy
+/// does not see), then its GPU test, with its output shown (it says when it skipped because
+/// the device does not run).
 pub fn run_gpu(shell: &Shell) -> Result<()> {
-    let args = [
+    let clippy = [
+        "clippy",
+        "-p",
+        "siams-cli",
+        "--features",
+        "gpu",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ];
+    shell
+        .run(&mut shell.cmd("cargo", &clippy))
+        .context("clippy with the gpu feature failed")?;
+    let test = [
         "test",
         "-p",
         "siams-cli",
@@ -115,7 +148,7 @@ pub fn run_gpu(shell: &Shell) -> Result<()> {
         "--nocapture",
     ];
     shell
-        .run(&mut shell.cmd("cargo", &args))
+        .run(&mut shell.cmd("cargo", &test))
         .context("the GPU test failed")
 }
 
