@@ -1,14 +1,17 @@
 //! `--device`: where `siams train`, `eval` and `bench train` compute.
 //!
 //! `cpu` is burn's Flex backend, always built. The GPU devices need the `gpu` feature
-//! (`cargo build --release -p siams-cli --features gpu`, which adds burn's wgpu and Vulkan
-//! runtimes): `wgpu` (whatever adapter wgpu picks: Vulkan, Metal or DX12), `vulkan` (the
-//! default Vulkan GPU) and `lavapipe` (Mesa's software Vulkan on the CPU, `apt-get install
-//! mesa-vulkan-drivers`: slow, for testing the GPU path on a machine without one). A device is
-//! tried with one small computation before a command uses it, in a child process (`siams`
-//! running its hidden `probe-device` subcommand), so a missing adapter — or a driver that
-//! crashes the process, as Debian 12's lavapipe does with burn's kernels — is a clear error,
-//! not a panic or a segfault deep in a run.
+//! (`cargo build --release -p siams-cli --features gpu`, which adds burn's wgpu runtime):
+//! `wgpu` (whatever adapter and API wgpu picks: Vulkan, Metal or DX12), `vulkan` (the default
+//! GPU, pinned to Vulkan) and `lavapipe` (Mesa's software Vulkan on the CPU, `apt-get install
+//! mesa-vulkan-drivers`: slow, for testing the GPU path on a machine without one). Their
+//! kernels are WGSL, which wgpu translates for the driver. The `gpu-spirv` feature adds burn's
+//! Vulkan runtime, whose own SPIR-V compiler then serves every Vulkan adapter (burn's fastest
+//! path on Vulkan GPUs; Mesa's lavapipe, 22.3 and 25.0 alike, crashes compiling its kernels).
+//!
+//! A device is tried with one small computation before a command uses it, in a child process
+//! (`siams` running its hidden `probe-device` subcommand), so a missing adapter — or a driver
+//! that crashes the process — is a clear error, not a panic or a segfault deep in a run.
 
 use anyhow::Result;
 use burn::tensor::Device;
@@ -44,11 +47,18 @@ impl DeviceArg {
     /// The burn device (without autodiff), after one small computation on it succeeded in a
     /// child process.
     pub fn device(self) -> Result<Device> {
-        let device = self.unchecked()?;
-        if self != DeviceArg::Cpu {
-            probe_in_child(self)?;
+        if self == DeviceArg::Cpu {
+            return Ok(Device::flex());
         }
-        Ok(device)
+        match probe_in_child(self) {
+            Some(probed) => probed.and_then(|()| self.unchecked()),
+            // This executable cannot be started again (no `/proc`, say): the probe runs here.
+            None => {
+                let device = self.unchecked()?;
+                probe(self, &device)?;
+                Ok(device)
+            }
+        }
     }
 
     /// `siams probe-device NAME`: the child's side of [`DeviceArg::device`]. Runs the test
@@ -57,15 +67,28 @@ impl DeviceArg {
         probe(self, &self.unchecked()?)
     }
 
+    /// The device, initialised but not tried (wgpu's errors — no adapter, no API — are
+    /// errors here; what a driver does with a kernel shows only when one runs).
     #[cfg(feature = "gpu")]
     fn unchecked(self) -> Result<Device> {
         use burn::tensor::DeviceKind;
-        Ok(match self {
-            DeviceArg::Cpu => Device::flex(),
-            DeviceArg::Wgpu => Device::wgpu(DeviceKind::DefaultDevice),
-            DeviceArg::Vulkan => Device::vulkan(DeviceKind::DefaultDevice),
-            DeviceArg::Lavapipe => Device::vulkan(DeviceKind::Cpu),
-        })
+        use burn::tensor::wgpu::WgpuBackend;
+        let (kind, api) = match self {
+            DeviceArg::Cpu => return Ok(Device::flex()),
+            DeviceArg::Wgpu => (DeviceKind::DefaultDevice, WgpuBackend::Auto),
+            DeviceArg::Vulkan => (DeviceKind::DefaultDevice, WgpuBackend::Vulkan),
+            DeviceArg::Lavapipe => (DeviceKind::Cpu, WgpuBackend::Vulkan),
+        };
+        Device::wgpu_options()
+            .device_kind(kind)
+            .graphics_api(api)
+            .init()
+            .map_err(|err| {
+                bad_input(format!(
+                    "--device {}: the device does not run: {err}",
+                    self.name()
+                ))
+            })
     }
 
     #[cfg(not(feature = "gpu"))]
@@ -85,27 +108,26 @@ impl DeviceArg {
 pub const PROBE_SUBCOMMAND: &str = "probe-device";
 
 /// Runs [`probe`] in a child process (this executable with [`PROBE_SUBCOMMAND`]), so that a
-/// driver that kills its process takes only the child with it. When the executable cannot be
-/// started again (no `/proc`, say), the probe runs in this process instead.
-fn probe_in_child(arg: DeviceArg) -> Result<()> {
-    let output = std::env::current_exe().and_then(|exe| {
-        std::process::Command::new(exe)
-            .args([PROBE_SUBCOMMAND, arg.name()])
-            .stdin(std::process::Stdio::null())
-            .output()
-    });
-    let output = match output {
-        Ok(output) => output,
-        Err(_) => return probe(arg, &arg.unchecked()?),
-    };
-    if output.status.success() {
-        return Ok(());
-    }
-    Err(bad_input(failure_message(
-        arg,
-        &output.status,
-        &output.stderr,
-    )))
+/// driver that kills its process takes only the child with it; `None` when the executable
+/// cannot be started again.
+fn probe_in_child(arg: DeviceArg) -> Option<Result<()>> {
+    let output = std::env::current_exe()
+        .and_then(|exe| {
+            std::process::Command::new(exe)
+                .args([PROBE_SUBCOMMAND, arg.name()])
+                .stdin(std::process::Stdio::null())
+                .output()
+        })
+        .ok()?;
+    Some(if output.status.success() {
+        Ok(())
+    } else {
+        Err(bad_input(failure_message(
+            arg,
+            &output.status,
+            &output.stderr,
+        )))
+    })
 }
 
 /// What a failed child probe means, from how it ended and what it wrote on stderr.

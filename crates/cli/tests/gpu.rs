@@ -56,9 +56,9 @@ fn a_gpu_trains_and_the_cpu_resumes_and_evaluates_its_checkpoint() {
             &device,
         ]);
         let stderr = text(&trained.stderr);
-        // A device that does not run — no adapter, or a driver that crashes (Debian 12's
-        // lavapipe, Mesa 22.3, segfaults inside libvulkan_lvp.so on burn 0.22.1's shaders) —
-        // is an error from `--device`'s probe, which runs in a child process.
+        // A device that does not run — no adapter, or a driver that crashes (lavapipe does,
+        // Mesa 22.3 and 25.0 alike, in vkCreateComputePipelines on the SPIR-V of the
+        // `gpu-spirv` feature) — is an error from `--device`'s probe, run in a child process.
         if trained.status.code() == Some(2) && stderr.contains("does not run") {
             eprintln!("skipped: {}", stderr.trim());
             return;
