@@ -66,8 +66,15 @@ test('the page is ready soon after navigation (the figure is printed)', async (t
   const wasm = await page.evaluate(() => performance.getEntriesByType('resource')
     .filter((e) => e.name.endsWith('.wasm'))
     .map((e) => ({ transferred: e.transferSize, decoded: e.decodedBodySize })));
-  t.diagnostic(`window.siamsReady ${Math.round(readyAt)} ms after navigation; wasm ${JSON.stringify(wasm)}`);
+  // Everything the first load fetched, as sent (the server compresses with brotli or gzip).
+  const transferred = await page.evaluate(() => [
+    ...performance.getEntriesByType('navigation'),
+    ...performance.getEntriesByType('resource'),
+  ].reduce((sum, e) => sum + e.transferSize, 0));
+  t.diagnostic(`window.siamsReady ${Math.round(readyAt)} ms after navigation; wasm ${JSON.stringify(wasm)}; whole transfer ${transferred} bytes`);
   assert.ok(readyAt < 10_000, `${readyAt} ms`);
+  // The page's size goal (issue 10): at most 5 MB over the wire.
+  assert.ok(transferred > 0 && transferred <= 5_000_000, `${transferred} bytes`);
   assert.deepEqual(errors, []);
   await page.close();
 });
