@@ -27,9 +27,9 @@ const MAX_HEAD_BYTES: usize = 16 * 1024;
 /// How long a connection may sit idle before it is dropped.
 const IO_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// brotli's quality (0–11) and window (log2 of bytes): 5 compresses the page's module (24 MB then) in about
-/// a second (optimised) to 74 % of gzip's size; 9 gains 5 % more for four times the wait, and
-/// 11 little more for minutes.
+/// brotli's quality (0–11) and window (log2 of bytes): 5 compresses the page's module (24 MB
+/// then) in about a second (optimised) to 74 % of gzip's size; 9 gains 5 % more for four times
+/// the wait, and 11 little more for minutes.
 const BROTLI_QUALITY: u32 = 5;
 const BROTLI_WINDOW: u32 = 22;
 
