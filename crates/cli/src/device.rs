@@ -83,12 +83,7 @@ impl DeviceArg {
             .device_kind(kind)
             .graphics_api(api)
             .init()
-            .map_err(|err| {
-                bad_input(format!(
-                    "--device {}: the device does not run: {err}",
-                    self.name()
-                ))
-            })
+            .map_err(|err| does_not_run(self, format_args!(": {err}")))
     }
 
     #[cfg(not(feature = "gpu"))]
@@ -139,18 +134,30 @@ fn failure_message(arg: DeviceArg, status: &std::process::ExitStatus, stderr: &[
         .rev()
         .find_map(|line| line.strip_prefix("error: "));
     match (killed_by(status), said) {
-        (Some(signal), _) => format!(
-            "--device {}: the device does not run: its driver crashed a test computation \
-             (signal {signal})",
-            arg.name()
+        (Some(signal), _) => does_not_run_text(
+            arg,
+            format_args!(": its driver crashed a test computation (signal {signal})"),
         ),
         (None, Some(said)) => said.to_string(),
-        (None, None) => format!(
-            "--device {}: the device does not run: the test computation failed ({status}): {}",
-            arg.name(),
-            stderr.trim()
+        (None, None) => does_not_run_text(
+            arg,
+            format_args!(
+                ": the test computation failed ({status}): {}",
+                stderr.trim()
+            ),
         ),
     }
+}
+
+/// "--device NAME: the device does not run" and `why`: the one wording of every way a device
+/// fails (the GPU test looks for it).
+fn does_not_run_text(arg: DeviceArg, why: std::fmt::Arguments<'_>) -> String {
+    format!("--device {}: the device does not run{why}", arg.name())
+}
+
+/// [`does_not_run_text`] as a bad-input error.
+fn does_not_run(arg: DeviceArg, why: std::fmt::Arguments<'_>) -> anyhow::Error {
+    bad_input(does_not_run_text(arg, why))
 }
 
 /// The signal that ended a process, where the platform has signals.
@@ -193,10 +200,7 @@ fn probe(arg: DeviceArg, device: &Device) -> Result<()> {
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "no message".into());
-            Err(bad_input(format!(
-                "--device {}: the device does not run ({message})",
-                arg.name()
-            )))
+            Err(does_not_run(arg, format_args!(" ({message})")))
         }
     }
 }
