@@ -138,10 +138,7 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
         }
     };
     let mut value = serde_json::to_value(&config)?;
-    if value["film_layers"].is_null() {
-        value["film_layers"] =
-            serde_json::to_value(FilmLayers::last(config.scenario.film_last_layers()))?;
-    }
+    value["film_layers"] = film_layers_field(&config);
     let mut fields = BTreeMap::new();
     flatten("", &value, &mut fields);
     let tests = read_tests(&folder.join(METRICS_FILE))?;
@@ -154,6 +151,21 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
         config,
     })
 }
+
+/// The `film_layers` field as rows read it: [`DEFAULT_FILM`] where the run modulates its
+/// scenario's default layers (set or unset), else the layers it names. The defaults differ by
+/// scenario (nav: last, arm: all), so the resolved names would split one method's row across
+/// scenarios and put the arm's last-layer ablation beside the navigation's default.
+fn film_layers_field(config: &TrainConfig) -> Value {
+    let default = FilmLayers::last(config.scenario.film_last_layers());
+    match config.film_layers {
+        Some(layers) if layers != default => serde_json::to_value(layers).unwrap_or(Value::Null),
+        _ => json!(DEFAULT_FILM),
+    }
+}
+
+/// The `film_layers` row value of runs on their scenario's default FiLM layers.
+pub const DEFAULT_FILM: &str = "default";
 
 /// An evaluation's success rates are rates (in [0, 1]), and its mean is their mean.
 /// Regression: a `mean_success` of 5.0 made a table.
@@ -549,28 +561,23 @@ fn cell_of(runs: &[&RunFolder], specs: Specs) -> Result<Option<Cell>> {
 fn add_significance(rows: &mut [Row]) {
     let snapshot: Vec<Row> = rows.to_vec();
     for row in rows.iter_mut() {
+        let mut wanted = row.keys.clone();
+        for (key, value) in [
+            ("method", json!("siams")),
+            ("curriculum", json!("symbol")),
+            ("film_layers", json!(DEFAULT_FILM)),
+        ] {
+            if wanted.contains_key(key) {
+                wanted.insert(key.into(), value);
+            }
+        }
+        if wanted == row.keys {
+            continue; // the SIAMS row itself
+        }
+        let Some(reference) = snapshot.iter().find(|r| r.keys == wanted) else {
+            continue;
+        };
         for (scenario, cells) in row.cells.iter_mut() {
-            let Ok(parsed) = scenario.parse::<Scenario>() else {
-                continue;
-            };
-            let mut wanted = row.keys.clone();
-            let film = serde_json::to_value(FilmLayers::last(parsed.film_last_layers()))
-                .unwrap_or(Value::Null);
-            for (key, value) in [
-                ("method", json!("siams")),
-                ("curriculum", json!("symbol")),
-                ("film_layers", film),
-            ] {
-                if wanted.contains_key(key) {
-                    wanted.insert(key.into(), value);
-                }
-            }
-            if wanted == row.keys {
-                continue; // the SIAMS row itself
-            }
-            let Some(reference) = snapshot.iter().find(|r| r.keys == wanted) else {
-                continue;
-            };
             for (specs, cell) in cells.iter_mut() {
                 let Some(other) = reference.cells.get(scenario).and_then(|c| c.get(specs)) else {
                     continue;
@@ -646,6 +653,20 @@ pub fn markdown(table: &Table) -> String {
     {
         out.push_str("\n† not evaluated yet: the latest curriculum test's mean success.\n");
     }
+    if table.row_keys.iter().any(|k| k == "film_layers") {
+        let defaults: Vec<String> = table
+            .scenarios
+            .iter()
+            .map(|s| {
+                let layers = serde_json::to_value(FilmLayers::last(s.film_last_layers()));
+                format!("{s}: {}", key_text(layers.as_ref().ok()))
+            })
+            .collect();
+        out.push_str(&format!(
+            "\nfilm_layers `{DEFAULT_FILM}`: the scenario's own ({}).\n",
+            defaults.join(", ")
+        ));
+    }
     // How fast: steps until the curriculum's last test passed.
     let mut header: Vec<String> = table.row_keys.clone();
     header.extend(
@@ -690,15 +711,26 @@ mod tests {
     use super::*;
 
     fn run(method: &str, scenario: Scenario, seed: u64, train: f32, held: f32) -> RunFolder {
+        run_with_film(method, scenario, None, seed, train, held)
+    }
+
+    fn run_with_film(
+        method: &str,
+        scenario: Scenario,
+        film_layers: Option<FilmLayers>,
+        seed: u64,
+        train: f32,
+        held: f32,
+    ) -> RunFolder {
         let config = TrainConfig {
             method: method.parse().unwrap(),
             scenario,
+            film_layers,
             seed,
             ..TrainConfig::default()
         };
         let mut value = serde_json::to_value(&config).unwrap();
-        value["film_layers"] =
-            serde_json::to_value(FilmLayers::last(scenario.film_last_layers())).unwrap();
+        value["film_layers"] = film_layers_field(&config);
         let mut fields = BTreeMap::new();
         flatten("", &value, &mut fields);
         let report = |mean_success| EvalReport {
@@ -792,6 +824,51 @@ mod tests {
         assert!(
             err.contains("eval.json") && err.contains("siams-nav2-1"),
             "{err}"
+        );
+    }
+
+    /// Regression: the FiLM default differs by scenario (nav last, arm all), so the resolved
+    /// names split SIAMS's row by scenario and put the arm's last-layer ablation in the row
+    /// of the navigation's default.
+    #[test]
+    fn film_layers_rows_compare_with_each_scenario_default() {
+        let mut runs = Vec::new();
+        for seed in 0..3u64 {
+            let wobble = seed as f32 * 0.01;
+            runs.push(run("siams", Scenario::Nav1, seed, 0.95 + wobble, 0.9));
+            runs.push(run("siams", Scenario::Arm, seed, 0.97 + wobble, 0.9));
+            // Set explicitly to the default: the same row as unset.
+            runs.push(run_with_film(
+                "siams",
+                Scenario::Arm,
+                Some(FilmLayers::All),
+                seed + 10,
+                0.96 + wobble,
+                0.9,
+            ));
+            runs.push(run_with_film(
+                "siams",
+                Scenario::Arm,
+                Some(FilmLayers::Last),
+                seed,
+                0.30 + wobble,
+                0.3,
+            ));
+        }
+        let table = tabulate(&runs).unwrap();
+        assert_eq!(table.row_keys, ["film_layers"]);
+        let labels: Vec<&Value> = table.rows.iter().map(|r| &r.keys["film_layers"]).collect();
+        assert_eq!(labels, [&json!("default"), &json!("last")]);
+        let default = &table.rows[0];
+        assert_eq!(default.cells["nav1"][&Specs::Training].n, 3);
+        assert_eq!(default.cells["arm"][&Specs::Training].n, 6);
+        let last = &table.rows[1];
+        assert!(!last.cells.contains_key("nav1"));
+        assert_eq!(last.cells["arm"][&Specs::Training].stars, "**");
+        let md = markdown(&table);
+        assert!(
+            md.contains("film_layers `default`: the scenario's own (nav1: last, arm: all)."),
+            "{md}"
         );
     }
 }
