@@ -1,7 +1,7 @@
 // The page's training speed, measured (not a test: `cargo xtask test` runs only *.test.mjs).
 //
 //   SIAMS_URL=http://127.0.0.1:8080/ node bench-page.mjs [--obs state|pixels] [--updates N]
-//     [--envs E] [--steps S] [--minibatch M] [--epochs K]
+//     [--envs E] [--steps S] [--minibatch M] [--epochs K] [--profile FILE.cpuprofile]
 //
 // Trains navigation scenario 1 with SIAMS in the page's worker on the CPU backend (one thread,
 // as wasm has) and prints one JSON line: the median environment steps per second (rollout and
@@ -9,10 +9,18 @@
 // and each update's rollout and PPO-update seconds.
 // The native figure to compare with is `siams train --threads 1` with the same settings (its
 // metrics.jsonl's `sps`).
+//
+// `--profile FILE` also samples the worker's CPU over the updates after the first and writes
+// the DevTools profile to FILE (open it in Chromium's DevTools); the JSON line then lists the
+// functions with the most self time. Run it with `node --experimental-websocket` (Node 20),
+// on a build that keeps wasm names: the `page` profile strips them, so build with
+// `CARGO_PROFILE_PAGE_STRIP=false` for this.
 
+import { writeFileSync } from 'node:fs';
 import { parseArgs } from 'node:util';
 
-import { fillForm, launch, openPage, setTask, waitTrain } from './harness.mjs';
+import { fillForm, launch, openPage, setTask, url, waitTrain } from './harness.mjs';
+import { attachWorkerProfiler, selfTime } from './worker-profiler.mjs';
 
 const { values: args } = parseArgs({
   options: {
@@ -22,11 +30,16 @@ const { values: args } = parseArgs({
     steps: { type: 'string', default: '128' },
     minibatch: { type: 'string', default: '256' },
     epochs: { type: 'string', default: '4' },
+    profile: { type: 'string' },
   },
 });
 const updates = Number(args.updates);
+/** The DevTools port `--profile` opens. */
+const DEBUG_PORT = 9339;
 
-const browser = await launch();
+const browser = await launch({
+  extraArgs: args.profile ? [`--remote-debugging-port=${DEBUG_PORT}`] : [],
+});
 try {
   const { page, errors } = await openPage(browser);
   await setTask(page, 'F check_letter_left');
@@ -43,13 +56,22 @@ try {
   const speeds = [];
   const phases = [];
   await page.getByTestId('train-start').click();
+  const profiler = args.profile ? await attachWorkerProfiler(DEBUG_PORT, url) : null;
+  let profile = null;
   let seen = 0;
   while (seen < updates) {
     await waitTrain(page, (s, n) => s.updates > n, seen, 30 * 60_000);
     const s = await page.evaluate(() => window.siamsTrain.state());
+    if (profiler && speeds.length === 0) await profiler.start();
     seen = s.updates;
     speeds.push(s.last.sps);
     phases.push([s.last.rollout_seconds, s.last.update_seconds]);
+  }
+  if (profiler) {
+    const samples = await profiler.stop();
+    profiler.close();
+    writeFileSync(args.profile, JSON.stringify(samples));
+    profile = selfTime(samples, 30);
   }
   const later = speeds.slice(1).sort((a, b) => a - b);
   const median = later[Math.floor(later.length / 2)];
@@ -70,6 +92,7 @@ try {
     seconds: phases.map(([r, u]) => [Number(r.toFixed(2)), Number(u.toFixed(2))]),
     wasm,
     errors,
+    ...(profile ? { profile } : {}),
   }));
 } finally {
   await browser.close();

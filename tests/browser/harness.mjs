@@ -31,13 +31,14 @@ const CHROMIUM_ARGS = [
 /**
  * Launches headless chromium.
  *
- * @param {{ webgpu?: boolean }} [options] `webgpu: true` adds `--enable-unsafe-webgpu`, which
- *   gives `navigator.gpu.requestAdapter()` a SwiftShader adapter; without it the adapter is null
- *   (the page's CPU fallback path).
+ * @param {{ webgpu?: boolean, extraArgs?: string[] }} [options] `webgpu: true` adds
+ *   `--enable-unsafe-webgpu`, which gives `navigator.gpu.requestAdapter()` a SwiftShader
+ *   adapter; without it the adapter is null (the page's CPU fallback path). `extraArgs` are
+ *   further Chromium flags.
  * @returns {Promise<import('playwright-core').Browser>} close it with `browser.close()`.
  */
-export async function launch({ webgpu = false } = {}) {
-  const args = webgpu ? [...CHROMIUM_ARGS, '--enable-unsafe-webgpu'] : CHROMIUM_ARGS;
+export async function launch({ webgpu = false, extraArgs = [] } = {}) {
+  const args = [...CHROMIUM_ARGS, ...(webgpu ? ['--enable-unsafe-webgpu'] : []), ...extraArgs];
   return chromium.launch({ executablePath: '/usr/bin/chromium', headless: true, args });
 }
 
