@@ -152,6 +152,9 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
     })
 }
 
+/// The `film_layers` row value of runs on their scenario's default FiLM layers.
+const DEFAULT_FILM: &str = "default";
+
 /// The `film_layers` field as rows read it: [`DEFAULT_FILM`] where the run modulates its
 /// scenario's default layers (set or unset), else the layers it names. The defaults differ by
 /// scenario (nav: last, arm: all), so the resolved names would split one method's row across
@@ -163,9 +166,6 @@ fn film_layers_field(config: &TrainConfig) -> Value {
         _ => json!(DEFAULT_FILM),
     }
 }
-
-/// The `film_layers` row value of runs on their scenario's default FiLM layers.
-pub const DEFAULT_FILM: &str = "default";
 
 /// An evaluation's success rates are rates (in [0, 1]), and its mean is their mean.
 /// Regression: a `mean_success` of 5.0 made a table.
