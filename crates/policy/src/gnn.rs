@@ -23,10 +23,10 @@
 
 use burn::module::{Module, Param};
 use burn::nn::{Initializer, Linear, LinearConfig};
-use burn::tensor::activation::tanh;
 use burn::tensor::{Device, IndexingUpdateOp, Tensor};
 use serde::{Deserialize, Serialize};
 
+use crate::activation::tanh;
 use crate::input::{EDGE_KINDS, GraphBatch};
 
 /// The GNN's layout; the defaults are LTL2Action's `RGCN_8x32_ROOT_SHARED`.

@@ -69,6 +69,7 @@
 //!   reads results with `into_data_async().await`.
 #![warn(missing_docs)]
 
+pub mod activation;
 pub mod baselines;
 pub mod cnn;
 pub mod conv;

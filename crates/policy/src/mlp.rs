@@ -3,10 +3,11 @@
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
-use burn::tensor::activation::{relu, tanh};
+use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
+use crate::activation::tanh;
 use crate::error::PolicyError;
 
 /// The feature-vector encoder's layout.

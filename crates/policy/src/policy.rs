@@ -17,12 +17,12 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Initializer;
-use burn::tensor::activation::tanh;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 use siams_ltl::Operator;
 use siams_spec::SPEC_DIM;
 
+use crate::activation::tanh;
 use crate::baselines::{
     CareBody, CareConfig, NaiveBody, NaiveConfig, SoftModuleBody, SoftModuleConfig,
 };
