@@ -45,7 +45,8 @@ impl Obs {
     /// Camera images from row-major RGB8 frames (`[H, W, 3]` each, top row first, as the
     /// environments write them), laid one after another: `frames.len() == batch · H · W · 3`.
     ///
-    /// Converts to channels-first floats in `[0, 1]` with tensor ops on `device`.
+    /// Converts to channels-first floats in `[0, 1]` (`byte / 255`) in one pass, then moves
+    /// them to `device`.
     pub fn pixels_from_rgb8(
         frames: &[u8],
         batch: usize,
@@ -66,12 +67,22 @@ impl Obs {
                 ),
             });
         }
-        let floats: Vec<f32> = frames.iter().map(|&b| f32::from(b)).collect();
-        let hwc = Tensor::<4>::from_data(
-            TensorData::new(floats, [batch, height, width, OBS_CHANNELS]),
+        let plane = height * width;
+        let mut chw = vec![0.0f32; frames.len()];
+        for (frame, out) in frames
+            .chunks_exact(plane * OBS_CHANNELS)
+            .zip(chw.chunks_exact_mut(plane * OBS_CHANNELS))
+        {
+            for (pixel, rgb) in frame.chunks_exact(OBS_CHANNELS).enumerate() {
+                for (channel, &byte) in rgb.iter().enumerate() {
+                    out[channel * plane + pixel] = f32::from(byte) / 255.0;
+                }
+            }
+        }
+        Ok(Obs::Pixels(Tensor::from_data(
+            TensorData::new(chw, [batch, OBS_CHANNELS, height, width]),
             device,
-        );
-        Ok(Obs::Pixels(hwc.permute([0, 3, 1, 2]).div_scalar(255.0)))
+        )))
     }
 
     /// State vectors from `batch` rows of `len` floats each, row after row.
@@ -413,5 +424,32 @@ mod tests {
         let v = t.into_data().try_to_vec::<f32>().unwrap();
         assert_eq!(v, [1.0, 0.0, 0.0, 1.0, 0.2, 0.0]);
         assert!(Obs::pixels_from_rgb8(&[0; 5], 1, 1, 2, &device).is_err());
+    }
+
+    #[test]
+    fn rgb8_conversion_equals_burns_permute_and_divide_bit_for_bit() {
+        let device = Device::flex();
+        let (batch, height, width) = (3, 4, 5);
+        let frames: Vec<u8> = (0..batch * height * width * OBS_CHANNELS)
+            .map(|i| (i * 37 % 256) as u8)
+            .collect();
+        let Obs::Pixels(ours) =
+            Obs::pixels_from_rgb8(&frames, batch, height, width, &device).unwrap()
+        else {
+            panic!()
+        };
+        let floats = frames.iter().map(|&b| f32::from(b)).collect::<Vec<_>>();
+        let burns = Tensor::<4>::from_data(
+            TensorData::new(floats, [batch, height, width, OBS_CHANNELS]),
+            &device,
+        )
+        .permute([0, 3, 1, 2])
+        .div_scalar(255.0);
+        assert_eq!(ours.dims(), [batch, OBS_CHANNELS, height, width]);
+        let bits = |t: Tensor<4>| -> Vec<u32> {
+            let v = t.into_data().try_to_vec::<f32>().unwrap();
+            v.into_iter().map(f32::to_bits).collect()
+        };
+        assert_eq!(bits(ours), bits(burns));
     }
 }
