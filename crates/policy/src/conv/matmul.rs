@@ -1,5 +1,6 @@
 //! A bounds-checked, single-threaded matrix product over `f32` slices (the `gemm` crate's
-//! kernels; the convolution parallelises over samples itself).
+//! kernels natively, [`super::lanes`] in wasm; the convolution parallelises over samples
+//! itself).
 
 /// A read-only strided view of a `rows × cols` matrix inside a slice: element `(i, j)` is
 /// `data[i · row_stride + j · col_stride]`.
@@ -55,7 +56,35 @@ impl<'a> MatRef<'a> {
     }
 }
 
+impl MatRef<'_> {
+    /// The number of rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The number of columns.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Element `(i, j)`.
+    ///
+    /// # Panics
+    /// If it lies outside the matrix.
+    pub fn at(&self, i: usize, j: usize) -> f32 {
+        assert!(
+            i < self.rows && j < self.cols,
+            "({i}, {j}) outside {}×{}",
+            self.rows,
+            self.cols
+        );
+        self.data[i * self.row_stride + j * self.col_stride]
+    }
+}
+
 /// `dst = a · b`, or `dst += a · b` when `accumulate`; `dst` is row-major `a.rows × b.cols`.
+/// gemm's kernels natively; [`super::lanes`]'s in wasm, where gemm's runs far below what
+/// wasm SIMD allows.
 ///
 /// # Panics
 /// If the shapes do not chain or `dst` is shorter than the product.
@@ -76,6 +105,9 @@ pub fn matmul(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
         }
         return;
     }
+    #[cfg(target_arch = "wasm32")]
+    super::lanes::matmul::<core::arch::wasm32::v128>(dst, a, b, accumulate);
+    #[cfg(not(target_arch = "wasm32"))]
     // SAFETY: every index the kernel reads or writes lies inside its slice: `MatRef` checked
     // the last element of `a` and `b` at construction, `dst` holds `m · n` row-major elements
     // (checked above), the strides are non-negative, and `dst` is borrowed mutably, so it

@@ -11,6 +11,7 @@
 
 mod flex;
 pub mod im2col;
+pub mod lanes;
 pub mod matmul;
 
 use burn::backend::Dispatch;
