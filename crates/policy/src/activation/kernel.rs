@@ -2,7 +2,7 @@
 //!
 //! Each value is evaluated in `f64` with `+ − × ÷` only (Rust never fuses a multiply and an
 //! add, and IEEE 754 rounds these exactly the same everywhere), then rounded once to `f32`:
-//! an odd Taylor polynomial below [`SMALL`], `1 − 2 / (e^{2|x|} + 1)` above it with `e^y` from
+//! an odd Taylor polynomial below |x| = 1/16, `1 − 2 / (e^{2|x|} + 1)` above it with `e^y` from
 //! a range reduction by ln 2 and a degree-11 polynomial. Both branches are computed and one is
 //! selected, so the loop has no data-dependent branch and vectorises. The `f64` value is
 //! within about 1e-15 (relative) of the true tanh, so its rounding is the correctly rounded
