@@ -76,6 +76,7 @@ pub mod conv;
 pub mod dist;
 pub mod error;
 pub mod film;
+mod flex_data;
 pub mod gnn;
 pub mod input;
 pub mod mlp;

@@ -21,33 +21,10 @@ pub extern "C" fn products(kernel: u32, m: usize, k: usize, n: usize, reps: usiz
     };
     let (a, b, mut c) = (values(m * k), values(k * n), vec![0.0f32; m * n]);
     for _ in 0..reps {
+        let (a, b) = (MatRef::row_major(&a, m, k), MatRef::row_major(&b, k, n));
         if kernel == 0 {
-            // SAFETY: a, b and c hold m·k, k·n and m·n row-major floats.
-            unsafe {
-                gemm::gemm(
-                    m,
-                    n,
-                    k,
-                    c.as_mut_ptr(),
-                    1,
-                    n as isize,
-                    false,
-                    a.as_ptr(),
-                    1,
-                    k as isize,
-                    b.as_ptr(),
-                    1,
-                    n as isize,
-                    1.0,
-                    1.0,
-                    false,
-                    false,
-                    false,
-                    gemm::Parallelism::None,
-                );
-            }
+            matmul::gemm_product(&mut c, a, b, false);
         } else {
-            let (a, b) = (MatRef::row_major(&a, m, k), MatRef::row_major(&b, k, n));
             lanes_product(&mut c, a, b);
         }
     }

@@ -9,9 +9,9 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Backend, Flex, backend_extension};
-use burn::tensor::TensorData;
 
 use super::kernel;
+use crate::flex_data::{contiguous, tensor, values};
 
 /// tanh, elementwise, of a tensor of any rank.
 #[backend_extension(Flex, Autodiff)]
@@ -20,25 +20,12 @@ pub trait TanhBackend: Backend {
     fn portable_tanh(x: FloatTensor<Self>) -> FloatTensor<Self>;
 }
 
-/// The tensor made contiguous (copied only when it is not).
-fn contiguous(t: FlexTensor) -> FlexTensor {
-    if t.is_contiguous() {
-        t
-    } else {
-        t.to_contiguous()
-    }
-}
-
-fn values(t: &FlexTensor) -> &[f32] {
-    t.as_slice::<f32>().expect("a contiguous f32 tensor")
-}
-
 impl TanhBackend for Flex {
     fn portable_tanh(x: FlexTensor) -> FlexTensor {
         let x = contiguous(x);
         let mut out = vec![0.0; x.layout().num_elements()];
         kernel::tanh_slice(values(&x), &mut out);
-        FlexTensor::from_data(TensorData::new(out, x.layout().shape().clone()))
+        tensor(out, x.layout().shape().clone())
     }
 }
 
@@ -63,7 +50,7 @@ impl Backward<Flex, 1> for TanhBackward {
             let shape = y.layout().shape().clone();
             let mut dx = values(&grad).to_vec();
             kernel::tanh_backward(values(&y), &mut dx);
-            grads.register::<Flex>(node.id, FlexTensor::from_data(TensorData::new(dx, shape)));
+            grads.register::<Flex>(node.id, tensor(dx, shape));
         }
     }
 }

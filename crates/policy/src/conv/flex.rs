@@ -9,9 +9,9 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Backend, Flex, backend_extension};
-use burn::tensor::{Shape, TensorData};
 
 use super::im2col::{self, ConvGeometry};
+use crate::flex_data::{contiguous, tensor, values};
 
 /// `relu(conv2d(x, weight, stride) + bias)`, valid padding, as one operation.
 #[backend_extension(Flex, Autodiff)]
@@ -39,23 +39,6 @@ fn geometry(x: &FlexTensor, weight: &FlexTensor, stride: [usize; 2]) -> ConvGeom
         kernel: [ws[2], ws[3]],
         stride,
     }
-}
-
-/// The tensor's elements in row-major order (copied only when it is not contiguous).
-fn contiguous(t: FlexTensor) -> FlexTensor {
-    if t.is_contiguous() {
-        t
-    } else {
-        t.to_contiguous()
-    }
-}
-
-fn values(t: &FlexTensor) -> &[f32] {
-    t.as_slice::<f32>().expect("a contiguous f32 tensor")
-}
-
-fn tensor(data: Vec<f32>, shape: impl Into<Shape>) -> FlexTensor {
-    FlexTensor::from_data(TensorData::new(data, shape.into()))
 }
 
 impl ConvReluBackend for Flex {

@@ -108,6 +108,18 @@ pub fn matmul(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
     #[cfg(target_arch = "wasm32")]
     super::lanes::matmul::<core::arch::wasm32::v128>(dst, a, b, accumulate);
     #[cfg(not(target_arch = "wasm32"))]
+    gemm_product(dst, a, b, accumulate);
+}
+
+/// [`matmul`] by gemm's kernels, on every target (natively [`matmul`] is this; the
+/// benchmark of `tools/wasm-matmul-bench` calls it in wasm). The shapes are checked and
+/// none is empty.
+pub fn gemm_product(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
+    let (m, k, n) = (a.rows, a.cols, b.cols);
+    assert!(
+        b.rows == k && dst.len() >= m * n,
+        "gemm_product: unchecked shapes"
+    );
     // SAFETY: every index the kernel reads or writes lies inside its slice: `MatRef` checked
     // the last element of `a` and `b` at construction, `dst` holds `m · n` row-major elements
     // (checked above), the strides are non-negative, and `dst` is borrowed mutably, so it
