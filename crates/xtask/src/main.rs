@@ -3,8 +3,8 @@
 //! - `cargo xtask serve` installs what the page build needs, builds the page in release mode
 //!   into `dist/` and serves it on <http://127.0.0.1:8080>.
 //! - `cargo xtask test` installs what is missing, then runs every check in order — rustfmt,
-//!   clippy (native and wasm32), `cargo test`, the release page build and the browser tests —
-//!   stopping at the first failure.
+//!   clippy (native and wasm32), the docs, `cargo test`, siams-kernels' tests in wasm (Node),
+//!   the release page build and the browser tests — stopping at the first failure.
 //! - `cargo xtask test-gpu` runs clippy and the GPU test of `siams-cli` with its `gpu` feature (a GPU or
 //!   Mesa's software Vulkan; CI does not run it).
 //!
@@ -30,7 +30,8 @@ usage: cargo xtask <command>
 
 commands:
   serve   build the page (release) and serve it on http://127.0.0.1:8080
-  test    run every check: fmt, clippy (native + wasm32), cargo test, page build, browser tests
+  test    run every check: fmt, clippy (native + wasm32), docs, cargo test, kernel tests
+          in wasm, page build, browser tests
   test-gpu  clippy siams with --features gpu and run its GPU test (lavapipe unless
           SIAMS_GPU_DEVICE names wgpu or vulkan); not part of `test`
   help    print this text

@@ -43,8 +43,8 @@ const STEPS: &[Step] = &[
     Step {
         name: "clippy (wasm32, the page's crates)",
         action: Action::Cargo(concat!(
-            "clippy -p siams-ltl -p siams-spec -p siams-render -p siams-env -p siams-policy",
-            " -p siams-train -p siams-web --features siams-web/webgpu",
+            "clippy -p siams-ltl -p siams-spec -p siams-render -p siams-env -p siams-kernels",
+            " -p siams-policy -p siams-train -p siams-web --features siams-web/webgpu",
             " --target wasm32-unknown-unknown",
             " -- -D warnings"
         )),
@@ -59,6 +59,16 @@ const STEPS: &[Step] = &[
     Step {
         name: "cargo test",
         action: Action::Cargo("test --workspace"),
+    },
+    Step {
+        name: "kernel tests in wasm (siams-kernels, Node through wasm-bindgen-test-runner)",
+        action: Action::CargoWithEnv(
+            "test -p siams-kernels --target wasm32-unknown-unknown",
+            &[(
+                "CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER",
+                "wasm-bindgen-test-runner",
+            )],
+        ),
     },
     Step {
         name: "page build (trunk build --release)",

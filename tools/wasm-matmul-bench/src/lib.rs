@@ -2,13 +2,8 @@
 //! returns the checksum of its last product, so nothing is optimised away; the caller times
 //! the call. Natively `src/bin/native.rs` calls the same functions.
 
-// The convolution's own modules, compiled in unchanged (siblings, as in `siams_policy::conv`).
-#[path = "../../../crates/policy/src/conv/lanes.rs"]
-pub mod lanes;
-#[path = "../../../crates/policy/src/conv/matmul.rs"]
-pub mod matmul;
-
-use matmul::MatRef;
+use siams_kernels::lanes;
+use siams_kernels::matmul::{self, MatRef};
 
 /// `reps` row-major products `(m × k) · (k × n)` by gemm (`kernel` 0) or by the 4-lane kernel
 /// (any other); returns the sum of the last product.

@@ -1,4 +1,4 @@
-//! [`kernel::tanh`](super::kernel::tanh) as a burn backend extension for the Flex CPU backend,
+//! [`siams_kernels::tanh`] as a burn backend extension for the Flex CPU backend,
 //! with its backward under autodiff (like the convolution's, `conv/flex.rs`). Other backends
 //! never reach it: [`super::tanh`] routes them to burn's tanh.
 
@@ -10,8 +10,8 @@ use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Backend, Flex, backend_extension};
 
-use super::kernel;
 use crate::flex_data::{contiguous, tensor, values};
+use siams_kernels::tanh as kernel;
 
 /// tanh, elementwise, of a tensor of any rank.
 #[backend_extension(Flex, Autodiff)]

@@ -14,7 +14,7 @@
 //! stays in cache. The weight and bias gradients are summed per fixed chunk of
 //! [`CHUNK`] samples, then over chunks in order, so they do not depend on the thread count.
 
-use super::matmul::{MatRef, matmul};
+use siams_kernels::matmul::{MatRef, matmul};
 
 /// Samples per partial weight gradient in the backward (fixed, so sums are reproducible).
 pub const CHUNK: usize = 8;

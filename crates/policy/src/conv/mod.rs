@@ -11,8 +11,6 @@
 
 mod flex;
 pub mod im2col;
-pub mod lanes;
-pub mod matmul;
 
 use burn::backend::Dispatch;
 use burn::nn::PaddingConfig2d;

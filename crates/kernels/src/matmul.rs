@@ -1,6 +1,5 @@
-//! A bounds-checked, single-threaded matrix product over `f32` slices (the `gemm` crate's
-//! kernels natively, [`super::lanes`] in wasm; the convolution parallelises over samples
-//! itself).
+//! A bounds-checked, single-threaded matrix product over `f32` slices: the `gemm` crate's
+//! kernels natively, [`crate::lanes`] in wasm (callers parallelise over samples themselves).
 
 /// A read-only strided view of a `rows × cols` matrix inside a slice: element `(i, j)` is
 /// `data[i · row_stride + j · col_stride]`.
@@ -83,7 +82,7 @@ impl MatRef<'_> {
 }
 
 /// `dst = a · b`, or `dst += a · b` when `accumulate`; `dst` is row-major `a.rows × b.cols`.
-/// gemm's kernels natively; [`super::lanes`]'s in wasm, where gemm's runs far below what
+/// gemm's kernels natively; [`crate::lanes`]'s in wasm, where gemm's runs far below what
 /// wasm SIMD allows.
 ///
 /// # Panics
@@ -106,7 +105,7 @@ pub fn matmul(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
         return;
     }
     #[cfg(target_arch = "wasm32")]
-    super::lanes::matmul::<core::arch::wasm32::v128>(dst, a, b, accumulate);
+    crate::lanes::matmul::<core::arch::wasm32::v128>(dst, a, b, accumulate);
     #[cfg(not(target_arch = "wasm32"))]
     gemm_product(dst, a, b, accumulate);
 }
@@ -151,6 +150,9 @@ pub fn gemm_product(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: b
 
 #[cfg(test)]
 mod tests {
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
     use super::*;
 
     fn naive(a: &[f32], m: usize, k: usize, b: &[f32], n: usize) -> Vec<f32> {
@@ -195,6 +197,8 @@ mod tests {
         }
     }
 
+    // Natively only: wasm32-unknown-unknown aborts on a panic, so it cannot be caught there.
+    #[cfg(not(target_arch = "wasm32"))]
     #[test]
     #[should_panic(expected = "needs 15 elements")]
     fn a_view_past_its_slice_is_refused() {

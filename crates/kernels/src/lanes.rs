@@ -7,12 +7,13 @@
 //! blocks of 4 rows and `b` into panels of 8 columns (zero-padded, so any shape and stride
 //! works) and keeps the 4×8 block's eight accumulators in registers. It is generic over the
 //! lane type: wasm's `v128` in the page, `[f32; 4]` in native tests — the same multiplies and
-//! adds in the same order, so the tests cover the page's arithmetic. Natively gemm's AVX2
-//! kernels stay ([`super::matmul::matmul`]).
+//! adds in the same order, so the native tests cover the page's arithmetic, and in wasm the
+//! tests check that `v128` gives `[f32; 4]`'s bits. Natively gemm's AVX2 kernels stay
+//! ([`crate::matmul::matmul`]).
 
 use std::cell::RefCell;
 
-use super::matmul::MatRef;
+use crate::matmul::MatRef;
 
 /// Rows of a block.
 const MR: usize = 4;
@@ -79,7 +80,7 @@ thread_local! {
 }
 
 /// `dst = a · b`, or `dst += a · b` when `accumulate`; `dst` is row-major `a.rows × b.cols`
-/// and the shapes are already checked ([`super::matmul::matmul`]).
+/// and the shapes are already checked ([`crate::matmul::matmul`]).
 pub fn matmul<L: Lanes>(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
     let (m, k, n) = (a.rows(), a.cols(), b.cols());
     PACKED.with_borrow_mut(|(packed_a, panel)| {
@@ -149,6 +150,9 @@ fn pack_columns(b: MatRef<'_>, j0: usize, cols: usize, panel: &mut [f32]) {
 
 #[cfg(test)]
 mod tests {
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
     use super::*;
 
     /// `a · b` by the definition, in `f64`.
@@ -241,5 +245,28 @@ mod tests {
         matmul::<[f32; 4]>(&mut other, sq, sq, false);
         matmul::<[f32; 4]>(&mut dst, a, b, false);
         assert_eq!(dst, first);
+    }
+
+    /// In wasm, the page's `v128` lanes give the bits of the `[f32; 4]` lanes that the native
+    /// tests check: the same multiplies and adds in the same order.
+    #[cfg(target_arch = "wasm32")]
+    #[test]
+    fn simd128_lanes_give_the_portable_lanes_bits() {
+        use core::arch::wasm32::v128;
+        for (m, k, n) in [(32, 75, 1064), (75, 32, 35), (6, 13, 17), (1, 1, 1)] {
+            let (a_data, b_data) = (values(m * k, 0.2), values(k * n, 0.5));
+            let (a, b) = (
+                MatRef::transposed(&a_data, m, k),
+                MatRef::row_major(&b_data, k, n),
+            );
+            let start = values(m * n, 1.0);
+            for accumulate in [false, true] {
+                let (mut simd, mut portable) = (start.clone(), start.clone());
+                matmul::<v128>(&mut simd, a, b, accumulate);
+                matmul::<[f32; 4]>(&mut portable, a, b, accumulate);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&simd), bits(&portable), "{m}×{k}×{n}, += {accumulate}");
+            }
+        }
     }
 }

@@ -81,10 +81,13 @@ pub fn tanh_backward(y: &[f32], grad: &mut [f32]) {
 
 #[cfg(test)]
 mod tests {
+    #[cfg(target_arch = "wasm32")]
+    use wasm_bindgen_test::wasm_bindgen_test as test;
+
     use super::*;
 
-    /// The `f32` nearest to tanh(x), from `f64`'s tanh (a reference only: it is the
-    /// platform's libm).
+    /// The `f32` nearest to tanh(x), from `f64`'s tanh: the platform's libm, glibc's natively
+    /// and compiler-builtins' port of musl's in wasm; the kernel matches both.
     fn reference(x: f32) -> f32 {
         f64::from(x).tanh() as f32
     }
