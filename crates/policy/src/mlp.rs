@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::tanh;
 use crate::error::PolicyError;
+use crate::linear::linear;
 
 /// The feature-vector encoder's layout.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -91,7 +92,7 @@ impl MlpEncoder {
     ) -> Tensor<2> {
         let mut h = x;
         for (i, layer) in self.layers.iter().enumerate() {
-            h = hook(i, relu(layer.forward(h)));
+            h = hook(i, relu(linear(layer, h)));
         }
         h
     }
@@ -151,13 +152,13 @@ impl Mlp {
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let mut h = x;
         for layer in &self.hidden {
-            h = layer.forward(h);
+            h = linear(layer, h);
             h = match self.activation {
                 Activation::Relu => relu(h),
                 Activation::Tanh => tanh(h),
             };
         }
-        self.output.forward(h)
+        linear(&self.output, h)
     }
 }
 
