@@ -33,18 +33,22 @@ pub trait Lanes: Copy {
 }
 
 impl Lanes for [f32; 4] {
+    #[inline(always)]
     fn splat(v: f32) -> Self {
         [v; 4]
     }
 
+    #[inline(always)]
     fn load(s: &[f32]) -> Self {
         [s[0], s[1], s[2], s[3]]
     }
 
+    #[inline(always)]
     fn store(self, s: &mut [f32]) {
         s[..4].copy_from_slice(&self);
     }
 
+    #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
         std::array::from_fn(|i| self[i] + a[i] * b[i])
     }
@@ -52,22 +56,26 @@ impl Lanes for [f32; 4] {
 
 #[cfg(target_arch = "wasm32")]
 impl Lanes for core::arch::wasm32::v128 {
+    #[inline(always)]
     fn splat(v: f32) -> Self {
         core::arch::wasm32::f32x4_splat(v)
     }
 
+    #[inline(always)]
     fn load(s: &[f32]) -> Self {
         assert!(s.len() >= 4, "load: four values");
         // SAFETY: the slice holds at least four floats; wasm loads need no alignment.
         unsafe { core::arch::wasm32::v128_load(s.as_ptr().cast()) }
     }
 
+    #[inline(always)]
     fn store(self, s: &mut [f32]) {
         assert!(s.len() >= 4, "store: four values");
         // SAFETY: as in `load`, and `s` is borrowed mutably.
         unsafe { core::arch::wasm32::v128_store(s.as_mut_ptr().cast(), self) }
     }
 
+    #[inline(always)]
     fn mul_add(self, a: Self, b: Self) -> Self {
         use core::arch::wasm32::{f32x4_add, f32x4_mul};
         f32x4_add(self, f32x4_mul(a, b))
@@ -131,10 +139,9 @@ fn pack_rows(a: MatRef<'_>, out: &mut Vec<f32>) {
     out.clear();
     out.resize(m.div_ceil(MR) * k * MR, 0.0);
     for (block, i0) in out.chunks_exact_mut(k * MR).zip((0..m).step_by(MR)) {
-        for r in 0..MR.min(m - i0) {
-            for kk in 0..k {
-                block[kk * MR + r] = a.at(i0 + r, kk);
-            }
+        let rows = MR.min(m - i0);
+        for (kk, lanes) in block.chunks_exact_mut(MR).enumerate() {
+            a.copy_column(i0, kk, &mut lanes[..rows]);
         }
     }
 }
@@ -142,9 +149,8 @@ fn pack_rows(a: MatRef<'_>, out: &mut Vec<f32>) {
 /// Columns `j0 .. j0 + cols` of `b` as a `k × 8` panel, zero beyond `cols`.
 fn pack_columns(b: MatRef<'_>, j0: usize, cols: usize, panel: &mut [f32]) {
     for (kk, row) in panel.chunks_exact_mut(NR).enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = if c < cols { b.at(kk, j0 + c) } else { 0.0 };
-        }
+        b.copy_row(kk, j0, &mut row[..cols]);
+        row[cols..].fill(0.0);
     }
 }
 
@@ -198,15 +204,21 @@ mod tests {
         ];
         for (m, k, n) in shapes {
             let (a_data, b_data) = (values(m * k, 0.1), values(k * n, 0.7));
+            // Plain, both transposed, and the convolution's backward pairs (`g · colᵀ`,
+            // `Wᵀ · g`).
+            let (a_plain, a_t) = (
+                MatRef::row_major(&a_data, m, k),
+                MatRef::transposed(&a_data, m, k),
+            );
+            let (b_plain, b_t) = (
+                MatRef::row_major(&b_data, k, n),
+                MatRef::transposed(&b_data, k, n),
+            );
             let views = [
-                (
-                    MatRef::row_major(&a_data, m, k),
-                    MatRef::row_major(&b_data, k, n),
-                ),
-                (
-                    MatRef::transposed(&a_data, m, k),
-                    MatRef::transposed(&b_data, k, n),
-                ),
+                (a_plain, b_plain),
+                (a_t, b_t),
+                (a_plain, b_t),
+                (a_t, b_plain),
             ];
             for (v, (a, b)) in views.into_iter().enumerate() {
                 let want = reference(a, b);

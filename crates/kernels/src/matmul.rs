@@ -57,11 +57,13 @@ impl<'a> MatRef<'a> {
 
 impl MatRef<'_> {
     /// The number of rows.
+    #[inline]
     pub fn rows(&self) -> usize {
         self.rows
     }
 
     /// The number of columns.
+    #[inline]
     pub fn cols(&self) -> usize {
         self.cols
     }
@@ -70,6 +72,7 @@ impl MatRef<'_> {
     ///
     /// # Panics
     /// If it lies outside the matrix.
+    #[inline]
     pub fn at(&self, i: usize, j: usize) -> f32 {
         assert!(
             i < self.rows && j < self.cols,
@@ -78,6 +81,66 @@ impl MatRef<'_> {
             self.cols
         );
         self.data[i * self.row_stride + j * self.col_stride]
+    }
+
+    /// Copies `(i, j0 .. j0 + out.len())` into `out`: one slice copy when the row is
+    /// contiguous (packing's fast path), a strided read otherwise.
+    ///
+    /// # Panics
+    /// If the segment lies outside the matrix.
+    #[inline]
+    pub fn copy_row(&self, i: usize, j0: usize, out: &mut [f32]) {
+        assert!(
+            i < self.rows && j0 + out.len() <= self.cols,
+            "row {i}, columns {j0}..{} outside {}×{}",
+            j0 + out.len(),
+            self.rows,
+            self.cols
+        );
+        copy_strided(
+            self.data,
+            i * self.row_stride + j0 * self.col_stride,
+            self.col_stride,
+            out,
+        );
+    }
+
+    /// Copies `(i0 .. i0 + out.len(), j)` into `out` (as [`copy_row`](Self::copy_row), down a
+    /// column).
+    ///
+    /// # Panics
+    /// If the segment lies outside the matrix.
+    #[inline]
+    pub fn copy_column(&self, i0: usize, j: usize, out: &mut [f32]) {
+        assert!(
+            j < self.cols && i0 + out.len() <= self.rows,
+            "rows {i0}..{}, column {j} outside {}×{}",
+            i0 + out.len(),
+            self.rows,
+            self.cols
+        );
+        copy_strided(
+            self.data,
+            i0 * self.row_stride + j * self.col_stride,
+            self.row_stride,
+            out,
+        );
+    }
+}
+
+/// `out[c] = data[start + c · stride]`.
+#[inline]
+fn copy_strided(data: &[f32], start: usize, stride: usize, out: &mut [f32]) {
+    if out.is_empty() {
+        return;
+    }
+    if stride == 1 {
+        out.copy_from_slice(&data[start..start + out.len()]);
+    } else {
+        let span = &data[start..=start + (out.len() - 1) * stride];
+        for (o, v) in out.iter_mut().zip(span.iter().step_by(stride)) {
+            *o = *v;
+        }
     }
 }
 
@@ -194,6 +257,33 @@ mod tests {
         );
         for (x, y) in acc.iter().zip(&expect) {
             assert!((x - 2.0 * y).abs() < 1e-5, "{x} vs 2·{y}");
+        }
+    }
+
+    #[test]
+    fn row_and_column_segments_of_plain_and_transposed_views() {
+        let data: Vec<f32> = (0..12).map(|i| i as f32).collect();
+        for view in [
+            MatRef::row_major(&data, 3, 4),
+            MatRef::transposed(&data, 3, 4),
+            MatRef::strided(&data, 2, 3, 5, 2),
+        ] {
+            for i in 0..view.rows() {
+                for j0 in 0..view.cols() {
+                    let mut row = vec![f32::NAN; view.cols() - j0];
+                    view.copy_row(i, j0, &mut row);
+                    let want: Vec<f32> = (j0..view.cols()).map(|j| view.at(i, j)).collect();
+                    assert_eq!(row, want, "row {i} from {j0}");
+                }
+            }
+            for j in 0..view.cols() {
+                for i0 in 0..view.rows() {
+                    let mut column = vec![f32::NAN; view.rows() - i0];
+                    view.copy_column(i0, j, &mut column);
+                    let want: Vec<f32> = (i0..view.rows()).map(|i| view.at(i, j)).collect();
+                    assert_eq!(column, want, "column {j} from {i0}");
+                }
+            }
         }
     }
 
