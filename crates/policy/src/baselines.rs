@@ -18,7 +18,6 @@ use siams_spec::SPEC_DIM;
 
 use crate::error::PolicyError;
 use crate::input::PolicyInput;
-use crate::linear::linear;
 use crate::state::StateEncoder;
 
 /// The Naive baseline's layout.
@@ -69,7 +68,7 @@ impl NaiveBody {
     pub fn forward(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
         let state = self.encoder.forward(&input.obs, None)?;
         let ctx = Tensor::cat(vec![input.next_symbol.clone(), input.spec.clone()], 1);
-        let ctx = relu(linear(&self.context, ctx));
+        let ctx = relu(self.context.forward(ctx));
         Ok(Tensor::cat(vec![state, ctx], 1))
     }
 }
@@ -146,8 +145,8 @@ impl CareBody {
     /// The attention weights `[B, k]` for a context `[B, task + max_symbols + SPEC_DIM]`
     /// (rows sum to one), and the context encoding `z`.
     pub fn attention(&self, context: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
-        let z = relu(linear(&self.context, context));
-        (softmax(linear(&self.attention, z.clone()), 1), z)
+        let z = relu(self.context.forward(context));
+        (softmax(self.attention.forward(z.clone()), 1), z)
     }
 
     /// The state embedding `[B, output_len]`.
@@ -260,23 +259,23 @@ impl SoftModuleBody {
     pub fn routing(&self, l: usize, z: Tensor<2>) -> Tensor<3> {
         let m = self.per_layer;
         let [b, _] = z.dims();
-        softmax(linear(&self.routing[l], z).reshape([b, m, m]), 2)
+        softmax(self.routing[l].forward(z).reshape([b, m, m]), 2)
     }
 
     /// The state embedding `[B, width]`.
     pub fn forward(&self, input: &PolicyInput, task: &Tensor<2>) -> Result<Tensor<2>, PolicyError> {
         let m = self.per_layer;
         let features = self.encoder.forward(&input.obs, None)?;
-        let x = relu(linear(&self.state_embed, features));
+        let x = relu(self.state_embed.forward(features));
         let context = Tensor::cat(
             vec![task.clone(), input.next_symbol.clone(), input.spec.clone()],
             1,
         );
-        let z = relu(linear(&self.context_embed, context));
+        let z = relu(self.context_embed.forward(context));
         let [b, w] = x.dims();
         let mut outs: Vec<Tensor<2>> = self.modules[..m]
             .iter()
-            .map(|module| relu(linear(module, x.clone())))
+            .map(|module| relu(module.forward(x.clone())))
             .collect();
         for l in 1..self.modules.len() / m {
             let p = self.routing(l - 1, z.clone());
@@ -287,7 +286,7 @@ impl SoftModuleBody {
                 .enumerate()
                 .map(|(j, module)| {
                     let input = inputs.clone().narrow(1, j, 1).reshape([b, w]);
-                    relu(linear(module, input))
+                    relu(module.forward(input))
                 })
                 .collect();
         }

@@ -15,8 +15,6 @@ use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 use siams_spec::SPEC_DIM;
 
-use crate::linear::linear;
-
 /// Which of the state encoder's layers FiLM modulates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -91,7 +89,7 @@ impl FilmEncoder {
     /// when that layer is not modulated.
     pub fn coefficients(&self, layer: usize, spec: &Tensor<2>) -> Option<(Tensor<2>, Tensor<2>)> {
         let k = self.layers.iter().position(|&l| l == layer)?;
-        let out = linear(&self.maps[k], spec.clone());
+        let out = self.maps[k].forward(spec.clone());
         let mut halves = out.chunk(2, 1);
         let beta = halves.pop()?;
         let delta_alpha = halves.pop()?;

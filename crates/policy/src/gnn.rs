@@ -28,7 +28,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::tanh;
 use crate::input::{EDGE_KINDS, GraphBatch};
-use crate::linear::{linear, matmul};
 
 /// The GNN's layout; the defaults are LTL2Action's `RGCN_8x32_ROOT_SHARED`.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -115,11 +114,11 @@ impl GnnEncoder {
             .reshape([two_h, kinds * h]);
         let bias = self.conv_bias.val().reshape([1, h]);
         let device = graphs.features.device();
-        let h0 = linear(&self.input, graphs.features.clone());
+        let h0 = self.input.forward(graphs.features.clone());
         let mut state = h0.clone();
         for _ in 0..self.rounds {
             let x = Tensor::cat(vec![state, h0.clone()], 1);
-            let per_kind = matmul(x, w.clone()).reshape([nodes * kinds, h]);
+            let per_kind = x.matmul(w.clone()).reshape([nodes * kinds, h]);
             let messages = per_kind.select(0, graphs.message_src.clone());
             let summed = Tensor::<2>::zeros([nodes, h], &device).select_assign(
                 0,
@@ -130,7 +129,7 @@ impl GnnEncoder {
             state = tanh(summed + bias.clone());
         }
         let roots = state.select(0, graphs.roots.clone());
-        linear(&self.readout, roots)
+        self.readout.forward(roots)
     }
 
     /// One embedding per sample, `[B, output]` (each sample's graph's row).

@@ -79,7 +79,6 @@ pub mod film;
 mod flex_data;
 pub mod gnn;
 pub mod input;
-pub mod linear;
 pub mod mlp;
 pub mod policy;
 pub mod state;

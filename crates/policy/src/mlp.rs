@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::activation::tanh;
 use crate::error::PolicyError;
-use crate::linear::linear;
 
 /// The feature-vector encoder's layout.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,7 +91,7 @@ impl MlpEncoder {
     ) -> Tensor<2> {
         let mut h = x;
         for (i, layer) in self.layers.iter().enumerate() {
-            h = hook(i, relu(linear(layer, h)));
+            h = hook(i, relu(layer.forward(h)));
         }
         h
     }
@@ -152,13 +151,13 @@ impl Mlp {
     pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let mut h = x;
         for layer in &self.hidden {
-            h = linear(layer, h);
+            h = layer.forward(h);
             h = match self.activation {
                 Activation::Relu => relu(h),
                 Activation::Tanh => tanh(h),
             };
         }
-        linear(&self.output, h)
+        self.output.forward(h)
     }
 }
 
