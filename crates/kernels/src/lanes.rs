@@ -1,9 +1,11 @@
 //! A register-blocked matrix product over 4-wide lanes: the page's convolution products.
 //!
-//! In wasm, gemm's simd128 kernel (12×4) ran at 2.7–5.4 GFLOP/s in V8 on this project's
-//! shapes, 9–18 % of the 30 GFLOP/s that 4-wide multiplies and adds reach in the same engine,
-//! and was 65 % of the page's pixel training time; a plain 4×8 block without packing already
-//! ran 2.6–3.3× faster (`docs/results/bench/wasm-gemm-2026-12-21`). This kernel packs `a` into
+//! Timed alone in V8, gemm's simd128 kernel (12×4) ran at 3–6 GFLOP/s on the convolution's
+//! shapes and this block at 10–21 (`docs/results/bench/wasm-gemm-2026-12-21`,
+//! `page-ab-2026-12-21/kernels.jsonl`); in the page,
+//! A/B in the same minutes, the block is only about 6 % faster on those products and slower
+//! on the small products of the linear layers, which therefore stay gemm's
+//! (`docs/results/bench/page-ab-2026-12-21`). This kernel packs `a` into
 //! blocks of 4 rows and `b` into panels of 8 columns (zero-padded, so any shape and stride
 //! works) and keeps the 4×8 block's eight accumulators in registers. It is generic over the
 //! lane type: wasm's `v128` in the page, `[f32; 4]` in native tests — the same multiplies and
@@ -32,6 +34,9 @@ pub trait Lanes: Copy {
     fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
+// Every lane method is `#[inline(always)]`: the kernel is instantiated in other crates
+// (siams-policy), where LLVM did not inline them without it, even under fat LTO, and the
+// block ran ten times slower (`docs/results/bench/page-ab-2026-12-21`).
 impl Lanes for [f32; 4] {
     #[inline(always)]
     fn splat(v: f32) -> Self {

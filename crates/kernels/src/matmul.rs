@@ -145,8 +145,8 @@ fn copy_strided(data: &[f32], start: usize, stride: usize, out: &mut [f32]) {
 }
 
 /// `dst = a · b`, or `dst += a · b` when `accumulate`; `dst` is row-major `a.rows × b.cols`.
-/// gemm's kernels natively; [`crate::lanes`]'s in wasm, where gemm's runs far below what
-/// wasm SIMD allows.
+/// gemm's kernels natively; [`crate::lanes`]'s in wasm (a few per cent ahead of gemm's
+/// simd128 kernel on the convolution's products in the page).
 ///
 /// # Panics
 /// If the shapes do not chain or `dst` is shorter than the product.

@@ -9,9 +9,9 @@ use burn::backend::autodiff::ops::{Backward, Ops, OpsKind};
 use burn::backend::flex::FlexTensor;
 use burn::backend::tensor::FloatTensor;
 use burn::backend::{Autodiff, Backend, Flex, backend_extension};
+use siams_kernels::tanh as kernel;
 
 use crate::flex_data::{contiguous, tensor, values};
-use siams_kernels::tanh as kernel;
 
 /// tanh, elementwise, of a tensor of any rank.
 #[backend_extension(Flex, Autodiff)]
