@@ -1,6 +1,9 @@
 // The timing loop shared by run.mjs (Node) and run-chromium.mjs (Chromium's worker): for each
-// of the CNN's nine per-sample products, gemm's kernel and the 4×8 lanes kernel, many calls
-// after a warm-up, so V8 has tiered the functions up to its optimising compiler as in the page.
+// of the CNN's nine per-sample products, gemm's kernel and the 4×8 lanes kernel, three calls
+// after three warm-up calls (so V8 has tiered the function up to its optimising compiler),
+// each call repeating the product for about 4e8 FLOP, so that making the operands (inside
+// the call, about a nanosecond per value) stays below 1 % of the time: with 2e7 FLOP per call
+// it had been about half of it and hid most of the kernels' difference.
 
 /** The CNN's layers: (K, P) = (patch values, output pixels); 32 channels. */
 const LAYERS = [[75, 1064], [800, 204], [512, 35]];
@@ -19,9 +22,9 @@ export function measure(exports, target) {
     for (const [views, m, kk, n] of [[0, 32, k, p], [1, 32, p, k], [2, k, 32, p]]) {
       for (const [kernel, name] of [[0, 'gemm'], [1, 'lanes4x8']]) {
         const flops = 2 * m * kk * n;
-        const reps = Math.max(1, Math.floor(2e7 / flops));
-        for (let i = 0; i < 50; i++) exports.products(kernel, views, m, kk, n, reps);
-        const calls = Math.max(10, Math.floor(2e9 / (flops * reps)));
+        const reps = Math.max(1, Math.floor(4e8 / flops));
+        for (let i = 0; i < 3; i++) exports.products(kernel, views, m, kk, n, reps);
+        const calls = 3;
         const start = performance.now();
         for (let i = 0; i < calls; i++) exports.products(kernel, views, m, kk, n, reps);
         const seconds = (performance.now() - start) / 1000;

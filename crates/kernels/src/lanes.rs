@@ -1,11 +1,9 @@
 //! A register-blocked matrix product over 4-wide lanes: the page's convolution products.
 //!
-//! Timed alone in V8, gemm's simd128 kernel (12×4) ran at 3–6 GFLOP/s on the convolution's
-//! shapes and this block at 10–21 (`docs/results/bench/wasm-gemm-2026-12-21`,
-//! `page-ab-2026-12-21/kernels.jsonl`); in the page,
-//! A/B in the same minutes, the block is only about 6 % faster on those products and slower
-//! on the small products of the linear layers, which therefore stay gemm's
-//! (`docs/results/bench/page-ab-2026-12-21`). This kernel packs `a` into
+//! In the page it runs the convolution's products about 6 % faster than gemm's simd128
+//! kernel (A/B in the same minutes, `docs/results/bench/page-ab-2026-12-21`; timed alone both
+//! reach 16–39 GFLOP/s), and its arithmetic is the same on every target. The linear layers'
+//! small products stay gemm's: there this kernel was slower. This kernel packs `a` into
 //! blocks of 4 rows and `b` into panels of 8 columns (zero-padded, so any shape and stride
 //! works) and keeps the 4×8 block's eight accumulators in registers. It is generic over the
 //! lane type: wasm's `v128` in the page, `[f32; 4]` in native tests — the same multiplies and
