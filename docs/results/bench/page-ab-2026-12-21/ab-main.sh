@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# main's page (8091) against main's native binary, sweep paused. Usage: ab3.sh OUT
+# main's page (8091) against main's native binary, sweep paused. Usage: ab-main.sh OUT
 # /work/siams-main: the release binary of f6b364a; /work/pb/: pix.json, st.json (here).
 set -u
 out=$1; mkdir -p $out
