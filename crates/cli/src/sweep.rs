@@ -20,8 +20,10 @@
 //! (`scenario-nav1_method-siams_seed-1`). It holds `sweep-config.json` (the config it was
 //! started with), what `siams train` writes (`config.json`, `metrics.jsonl`, `checkpoint.bin`,
 //! `train.log`), `eval.json` (specs from the training distribution), `eval-holdout.json`
-//! (specs inside the held-out region, when the run held some out), and `sweep.jsonl` (one line
-//! per phase: what ran, for how long).
+//! (specs inside the held-out region, when the run held some out), and `sweep.jsonl`: for each
+//! phase a line when it starts (`"start": true`, the env steps it starts from and the build
+//! that runs it: the FNV-1a 64 of the siams binary) and one when it ends (how long it ran and
+//! whether it succeeded), so a run killed and resumed later shows both of its starts.
 //!
 //! Each run is a child process of this binary (`siams train`, then `siams eval`), so runs are
 //! deterministic whatever runs beside them (burn's initialisation seed is process-global) and
@@ -335,6 +337,7 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
         .collect();
     let skipped = runs.len() - todo.len();
     let exe = std::env::current_exe().context("finding the siams binary")?;
+    let build = build_id(&exe)?;
     let total: u64 = runs.iter().map(|r| r.config.step_budget()).sum();
     let bar = progress_bar(request.progress, total, 0, "grid steps");
     let next = AtomicUsize::new(0);
@@ -362,8 +365,14 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
                         let run = &runs[i];
                         bar.set_message(run.name.clone());
                         let started = Instant::now();
-                        let result =
-                            run_one(&exe, &request.out.join(&run.name), run, statuses[i], &eval);
+                        let result = run_one(
+                            &exe,
+                            &build,
+                            &request.out.join(&run.name),
+                            run,
+                            statuses[i],
+                            &eval,
+                        );
                         let seconds = started.elapsed().as_secs_f64();
                         let line = match result {
                             Ok(()) => json!({"run": run.name, "status": "finished",
@@ -406,9 +415,17 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
-/// Trains (or resumes) and evaluates one run in `folder` with child processes of `exe`.
+/// The identity of the build at `exe`: `fnv1a64:` and the hash of its bytes in hex.
+fn build_id(exe: &Path) -> Result<String> {
+    let bytes = fs::read(exe).with_context(|| format!("reading {}", exe.display()))?;
+    Ok(format!("fnv1a64:{:016x}", siams_train::fnv1a64(&bytes)))
+}
+
+/// Trains (or resumes) and evaluates one run in `folder` with child processes of `exe`
+/// (whose identity is `build`).
 fn run_one(
     exe: &Path,
+    build: &str,
     folder: &Path,
     run: &PlannedRun,
     status: RunStatus,
@@ -433,7 +450,7 @@ fn run_one(
         ]);
     }
     train.extend(["--out".into(), folder.display().to_string()]);
-    phase(exe, folder, "train", &train)?;
+    phase(exe, build, folder, "train", &train)?;
     let checkpoint = folder.join(CHECKPOINT_FILE).display().to_string();
     for file in eval_files(&run.config) {
         let mut args: Vec<String> = vec![
@@ -455,19 +472,31 @@ fn run_one(
         if eval.greedy {
             args.push("--greedy".into());
         }
-        phase(exe, folder, file, &args)?;
+        phase(exe, build, folder, file, &args)?;
     }
     Ok(())
 }
 
 /// Runs `exe args` with its output appended to the run's `train.log`, single-threaded, and
-/// logs the phase to `sweep.jsonl`.
-fn phase(exe: &Path, folder: &Path, what: &str, args: &[String]) -> Result<()> {
+/// logs the phase's start and end to `sweep.jsonl`.
+fn phase(exe: &Path, build: &str, folder: &Path, what: &str, args: &[String]) -> Result<()> {
     let log = fs::OpenOptions::new()
         .create(true)
         .append(true)
         .open(folder.join(TRAIN_LOG_FILE))
         .context("opening train.log")?;
+    let open_sweep_log = || {
+        fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(folder.join(SWEEP_LOG_FILE))
+            .context("opening sweep.jsonl")
+    };
+    write_json_line(
+        &mut open_sweep_log()?,
+        &json!({"phase": what, "start": true, "env_steps": latest_env_steps(folder),
+                "build": build}),
+    )?;
     let started = Instant::now();
     let status = Command::new(exe)
         .args(args)
@@ -478,12 +507,8 @@ fn phase(exe: &Path, folder: &Path, what: &str, args: &[String]) -> Result<()> {
         .status()
         .with_context(|| format!("starting {}", exe.display()))?;
     let seconds = started.elapsed().as_secs_f64();
-    let mut sweep_log = fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(folder.join(SWEEP_LOG_FILE))?;
     write_json_line(
-        &mut sweep_log,
+        &mut open_sweep_log()?,
         &json!({"phase": what, "seconds": seconds, "ok": status.success(),
                 "env_steps": latest_env_steps(folder)}),
     )?;

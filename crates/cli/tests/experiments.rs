@@ -101,6 +101,43 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
                 .unwrap();
         assert_eq!(held["region"], "holdout");
     }
+    // sweep.jsonl: each phase's start (with the build that ran it) and end.
+    let phases = |name: &str| -> Vec<Value> {
+        std::fs::read_to_string(out.join(name).join("sweep.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let train_starts = |name: &str| -> Vec<u64> {
+        phases(name)
+            .iter()
+            .filter(|p| p["phase"] == "train" && p["start"] == true)
+            .map(|p| p["env_steps"].as_u64().unwrap())
+            .collect()
+    };
+    let first = phases(names[0]);
+    let what: Vec<(&str, bool)> = first
+        .iter()
+        .map(|p| (p["phase"].as_str().unwrap(), p["start"] == true))
+        .collect();
+    assert_eq!(
+        what,
+        [
+            ("train", true),
+            ("train", false),
+            ("eval.json", true),
+            ("eval.json", false),
+            ("eval-holdout.json", true),
+            ("eval-holdout.json", false),
+        ]
+    );
+    let build = first[0]["build"].as_str().unwrap();
+    assert!(
+        build.starts_with("fnv1a64:") && build.len() == "fnv1a64:".len() + 16,
+        "{build}"
+    );
+    assert_eq!(train_starts(names[0]), [0]);
     let before = std::fs::read(out.join(names[0]).join("checkpoint.bin")).unwrap();
 
     // Everything is finished: nothing runs again.
@@ -126,6 +163,11 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     let resumed = sweep();
     assert_eq!(resumed.last().unwrap()["finished"], 2, "{resumed:?}");
     assert!(out.join(names[1]).join("eval-holdout.json").exists());
+    // The resumed run's log shows both starts: the first from 0, the second where it stood.
+    let starts = train_starts(names[1]);
+    assert_eq!(starts.len(), 2, "{starts:?}");
+    assert_eq!(starts[0], 0);
+    assert!(starts[1] > 0, "{starts:?}");
     let metrics = std::fs::read_to_string(fresh.join("metrics.jsonl")).unwrap();
     assert_eq!(
         metrics.lines().count(),

@@ -39,8 +39,8 @@ impl Format {
     }
 }
 
-/// FNV-1a, 64 bits.
-pub(crate) fn checksum(bytes: &[u8]) -> u64 {
+/// FNV-1a, 64 bits: the containers' checksum (also `siams sweep`'s build identity).
+pub fn checksum(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= u64::from(b);

@@ -95,6 +95,7 @@ pub use config::{
     MAX_TASKS_PER_LEVEL, MAX_THREADS, PpoConfig, TestConfig, TrainConfig,
     default_test_tasks_per_level,
 };
+pub use container::checksum as fnv1a64;
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use embedding::{EMBED_STREAM, EmbedPoint, EmbedRollouts, spec_units};
 pub use error::TrainError;
