@@ -10,15 +10,30 @@ use siams_kernels::matmul::{self, MatRef};
 /// its forward `W · col`; 1 `b` transposed, its weight gradient `g · colᵀ`; 2 `a` transposed,
 /// its input gradient `Wᵀ · g`); returns the sum of the last product.
 #[unsafe(no_mangle)]
-pub extern "C" fn products(kernel: u32, views: u32, m: usize, k: usize, n: usize, reps: usize) -> f32 {
+pub extern "C" fn products(
+    kernel: u32,
+    views: u32,
+    m: usize,
+    k: usize,
+    n: usize,
+    reps: usize,
+) -> f32 {
     let values = |len: usize| -> Vec<f32> {
         (0..len)
             .map(|i| ((i * 7919) % 1000) as f32 / 1000.0 - 0.5)
             .collect()
     };
     let (a, b, mut c) = (values(m * k), values(k * n), vec![0.0f32; m * n]);
-    let a = if views == 2 { MatRef::transposed(&a, m, k) } else { MatRef::row_major(&a, m, k) };
-    let b = if views == 1 { MatRef::transposed(&b, k, n) } else { MatRef::row_major(&b, k, n) };
+    let a = if views == 2 {
+        MatRef::transposed(&a, m, k)
+    } else {
+        MatRef::row_major(&a, m, k)
+    };
+    let b = if views == 1 {
+        MatRef::transposed(&b, k, n)
+    } else {
+        MatRef::row_major(&b, k, n)
+    };
     for _ in 0..reps {
         if kernel == 0 {
             matmul::gemm_product(&mut c, a, b, false);

@@ -4,9 +4,9 @@
 //! libm in wasm. The two differ by up to 3 ulps on 0.77 % of the `f32` in [−20, 20], so the
 //! same seed trained the critic and the GNN on different numbers in the page, and the wasm one
 //! (scalar, through `expm1f`) was a sixth of the page's time on `state` observations. On the
-//! Flex backend [`tanh`] runs [`siams_kernels::tanh::tanh`] instead, one vectorisable loop in `f64` whose
-//! result does not depend on the target, with a backward of its own; every other backend
-//! (WebGPU, wgpu) uses burn's tanh.
+//! Flex backend [`tanh`] runs [`siams_kernels::tanh::tanh`] instead, one vectorisable loop in
+//! `f64` whose result does not depend on the target, with a backward of its own; every other
+//! backend (WebGPU, wgpu) uses burn's tanh.
 
 mod flex;
 
