@@ -295,7 +295,9 @@ function start(api) {
   preset.disabled = false;
   openLink(location.hash);
   // A lesson's link (or one pasted into the address bar) sets the page up without a reload.
-  addEventListener('hashchange', () => guard(() => openLink(location.hash)));
+  // The event's own address, not `location.hash`: the page's pending write of its state into
+  // the address (saveLink) may run between the navigation and this event, and would undo it.
+  addEventListener('hashchange', (event) => guard(() => openLink(new URL(event.newURL).hash)));
   renderLessons($('lessons'));
   addEventListener('siams-link', saveLink);
   for (const id of ['world', 'train']) $(id).addEventListener('change', saveLink);

@@ -15,20 +15,76 @@ function label(v) {
 }
 
 /**
- * Draws series on `canvas`. `series` is a list of `{points: [[x, y], …], colour, dots}`;
- * `yRange` fixes the y axis (`[0, 1]` for success), otherwise it follows the data.
+ * The x and y extent of `series`' points: `[xmin, xmax, ymin, ymax]`, infinite when there are
+ * none. Loops, not `Math.min(...xs)`: a spread of 10^5 arguments overflows the stack, and a long
+ * run in the page has that many updates.
+ */
+function extent(series) {
+  let [xmin, xmax, ymin, ymax] = [Infinity, -Infinity, Infinity, -Infinity];
+  for (const s of series) {
+    for (const [x, y] of s.points) {
+      if (x < xmin) xmin = x;
+      if (x > xmax) xmax = x;
+      if (y < ymin) ymin = y;
+      if (y > ymax) ymax = y;
+    }
+  }
+  return [xmin, xmax, ymin, ymax];
+}
+
+/**
+ * The vertices that draw `points` (in canvas pixels, x increasing) as the same line as all of
+ * them: per pixel column its first, lowest, highest and last point in their order (M4
+ * aggregation), so a line costs at most four vertices per column however long the run.
+ */
+export function decimateLine(points, px, py) {
+  const out = [];
+  // The current column's first, lowest, highest and last points: [index, x, y] each.
+  let first = null;
+  let lo = null;
+  let hi = null;
+  let last = null;
+  const flush = () => {
+    if (!first) return;
+    const keep = [first, lo, hi, last].sort((p, q) => p[0] - q[0]);
+    keep.forEach((p, i) => {
+      if (i === 0 || p[0] !== keep[i - 1][0]) out.push([p[1], p[2]]);
+    });
+  };
+  points.forEach(([x, y], i) => {
+    const cx = px(x);
+    const cy = py(y);
+    if (!first || Math.floor(cx) !== Math.floor(first[1])) {
+      flush();
+      first = [i, cx, cy];
+      lo = first;
+      hi = first;
+    }
+    last = [i, cx, cy];
+    if (cy < lo[2]) lo = last;
+    if (cy > hi[2]) hi = last;
+  });
+  flush();
+  return out;
+}
+
+/**
+ * Draws series on `canvas`. `series` is a list of `{points: [[x, y], …], colour, dots}`, x
+ * increasing; `yRange` fixes the y axis (`[0, 1]` for success), otherwise it follows the data.
+ * Its cost grows with the canvas, not the points: lines are decimated per pixel column, and
+ * dots that land on the same pixel are drawn once.
  */
 export function drawLines(canvas, series, { yRange = null, xLabel = 'update' } = {}) {
   const g = canvas.getContext('2d');
   const { width, height } = canvas;
   g.clearRect(0, 0, width, height);
-  const all = series.flatMap((s) => s.points);
-  let [ymin, ymax] = yRange ?? [Math.min(...all.map((p) => p[1])), Math.max(...all.map((p) => p[1]))];
+  const [xlo, xhi, ylo, yhi] = extent(series);
+  let [ymin, ymax] = yRange ?? [ylo, yhi];
   if (!Number.isFinite(ymin) || !Number.isFinite(ymax)) [ymin, ymax] = [0, 1];
   if (ymax - ymin < 1e-9) [ymin, ymax] = [ymin - 0.5, ymax + 0.5];
-  const xs = all.map((p) => p[0]);
-  const xmin = xs.length ? Math.min(...xs) : 0;
-  const xmax = xs.length ? Math.max(xmin + 1, ...xs) : 1;
+  const empty = !Number.isFinite(xlo);
+  const xmin = empty ? 0 : xlo;
+  const xmax = empty ? 1 : Math.max(xmin + 1, xhi);
   const w = width - PAD.left - PAD.right;
   const h = height - PAD.top - PAD.bottom;
   const px = (x) => PAD.left + ((x - xmin) / (xmax - xmin)) * w;
@@ -56,18 +112,22 @@ export function drawLines(canvas, series, { yRange = null, xLabel = 'update' } =
     g.fillStyle = s.colour;
     g.lineWidth = 1.5;
     if (s.dots) {
+      const drawn = new Set();
       for (const [x, y] of s.points) {
+        const [cx, cy] = [Math.round(px(x)), Math.round(py(y))];
+        if (drawn.has(cx * 65536 + cy)) continue;
+        drawn.add(cx * 65536 + cy);
         g.beginPath();
-        g.arc(px(x), py(y), 3, 0, 2 * Math.PI);
+        g.arc(cx, cy, 3, 0, 2 * Math.PI);
         g.fill();
       }
     } else if (s.points.length) {
       g.beginPath();
-      s.points.forEach(([x, y], i) => (i ? g.lineTo(px(x), py(y)) : g.moveTo(px(x), py(y))));
+      decimateLine(s.points, px, py).forEach(([x, y], i) => (i ? g.lineTo(x, y) : g.moveTo(x, y)));
       g.stroke();
     }
   }
-  if (!all.length) {
+  if (empty) {
     g.fillStyle = AXIS;
     g.textAlign = 'center';
     g.textBaseline = 'middle';

@@ -25,6 +25,9 @@ const NUMBERS = {
   'train-total': [['total_steps'], true],
 };
 
+/** The charts are drawn at most this often (ms). */
+const CHART_INTERVAL_MS = 250;
+
 /** Form fields a run in progress still takes: its step budget, and how often it is drawn. */
 const CHANGEABLE = new Set(['train-total', 'train-draw-every']);
 
@@ -155,10 +158,45 @@ export function startTraining() {
     return m.done || m.metrics.update % every === 0;
   }
 
+  let frame = null; // the animation frame that draws the charts, or null
+  let chartsStale = false; // whether the charts miss something a message brought
+  let chartsDrawnAt = -Infinity; // when they were last drawn (performance.now())
+  let chartTimer = null; // the timeout until they may be drawn again, or null
+
+  /**
+   * Brings the panel's buttons and figures up to date, and has the charts drawn when message
+   * `m` changes them (no message: always).
+   */
   function render(m = null) {
     renderButtons();
     renderFacts();
-    if (!m || chartsDue(m)) renderCharts();
+    if (!m || chartsDue(m)) requestCharts();
+  }
+
+  /**
+   * Draws the charts at the next animation frame, and at most every `CHART_INTERVAL_MS`:
+   * however fast updates arrive, drawing them cannot fill the main thread (a click waited 30 s
+   * on a `state` run of 25 updates a second, each drawn at once).
+   */
+  function requestCharts() {
+    chartsStale = true;
+    frame ??= requestAnimationFrame(() => guard(drawChartsWhenDue));
+  }
+
+  function drawChartsWhenDue() {
+    frame = null;
+    if (!chartsStale || chartTimer !== null) return;
+    const wait = chartsDrawnAt + CHART_INTERVAL_MS - performance.now();
+    if (wait > 0) {
+      chartTimer = setTimeout(() => {
+        chartTimer = null;
+        requestCharts();
+      }, wait);
+      return;
+    }
+    chartsStale = false;
+    chartsDrawnAt = performance.now();
+    renderCharts();
   }
 
   function download(bytes) {
@@ -403,6 +441,8 @@ export function startTraining() {
       tests: heatmap.tests.length,
       config: info?.config ?? null,
       last: lastMetrics,
+      /** Whether the charts wait to be drawn with what the latest messages brought. */
+      chartsPending: chartsStale,
     }),
   };
 

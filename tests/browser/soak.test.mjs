@@ -3,8 +3,9 @@
 // policy driving the world while three detectable areas are dragged, pause and resume, save and
 // load, a scenario change of the world and a new run of another scenario. At the end: no
 // console error, at most one training worker, and the page's JS heap (after a garbage
-// collection) and its wasm memory within 1.5× of theirs after the first minute. The heap and wasm memory figures
-// are printed as test diagnostics (the note of issue 12 quotes them).
+// collection) and its wasm memory within 1.5× of theirs after the first minute, and its main
+// thread never stalled for more than 1 s. The heap, wasm memory and stall figures are printed as
+// test diagnostics (the note of issue 12 quotes them).
 
 import assert from 'node:assert/strict';
 import { after, before, test } from 'node:test';
@@ -22,6 +23,26 @@ const BASELINE_MS = 60_000;
 
 /** How much the JS heap may grow from the baseline to the end. */
 const MAX_HEAP_GROWTH = 1.5;
+
+/**
+ * The longest the page's main thread may go without running a timer (ms). A fast `state` run
+ * posts 25 updates a second; when each was drawn at once, the lag grew with the run's history
+ * until a click on Pause waited 30 s.
+ */
+const MAX_MAIN_THREAD_LAG_MS = 1_000;
+
+/** Starts measuring the main thread's longest stall: a timer every 50 ms notes its lateness. */
+async function watchMainThread(page) {
+  await page.evaluate(() => {
+    const lag = { worst: 0, at: 0, last: performance.now() };
+    window.siamsSoakLag = lag;
+    setInterval(() => {
+      const now = performance.now();
+      if (now - lag.last - 50 > lag.worst) [lag.worst, lag.at] = [now - lag.last - 50, now];
+      lag.last = now;
+    }, 50);
+  });
+}
 
 let browser;
 
@@ -50,6 +71,7 @@ test('a three-minute training session (slow) keeps the heap bounded and leaves o
   const since = Date.now();
   const elapsed = () => Date.now() - since;
   const until = (ms) => page.waitForTimeout(Math.max(0, ms - elapsed()));
+  await watchMainThread(page);
 
   await setTask(page, 'F check_letter_left');
   await fillForm(page, { ...SMALL, 'train-test-every': 5, 'train-total': 10_000_000 });
@@ -110,10 +132,13 @@ test('a three-minute training session (slow) keeps the heap bounded and leaves o
   const end = await memory(page, cdp);
   const last = await trainState(page);
   const growth = end.heap / baseline.heap;
+  const lag = await page.evaluate(() => ({ ...window.siamsSoakLag }));
+  t.diagnostic(`the main thread's longest stall: ${Math.round(lag.worst)} ms, ${(lag.at / 1000).toFixed(0)} s after the page opened`);
   t.diagnostic(`after ${(BASELINE_MS / 1000).toFixed(0)} s: JS heap ${mib(baseline.heap)}, page wasm ${mib(baseline.pageWasm)}, worker wasm ${baseline.workerWasm.map(mib).join(', ')}; ${baselineUpdates} updates`);
   t.diagnostic(`after ${(elapsed() / 1000).toFixed(0)} s: JS heap ${mib(end.heap)} (${growth.toFixed(2)}×), page wasm ${mib(end.pageWasm)}, worker wasm ${end.workerWasm.map(mib).join(', ')}; ${last.updates} updates of the arm run`);
 
   assert.deepEqual(errors, []);
+  assert.ok(lag.worst <= MAX_MAIN_THREAD_LAG_MS, `the main thread stalled for ${Math.round(lag.worst)} ms`);
   assert.ok(end.workers <= 1, `${end.workers} workers at the end`);
   assert.ok(growth <= MAX_HEAP_GROWTH, `the JS heap grew ${growth.toFixed(2)}× from ${mib(baseline.heap)} to ${mib(end.heap)}`);
   // The page's wasm memory never shrinks: a leak in the world view or its policy would show.

@@ -26,14 +26,15 @@ test('CPU fallback: training updates the charts, pauses, saves and loads, and dr
   await setTask(page, 'F check_letter_left');
   await fillForm(page, SMALL);
   await page.getByTestId('train-start').click();
-  await waitTrain(page, (s) => s.points >= 1);
+  await waitTrain(page, (s) => s.points >= 1 && !s.chartsPending);
   const firstChart = await canvasDigest(page, 'train-chart-return');
   const first = await trainState(page);
   assert.equal(first.backend.kind, 'cpu');
   assert.match(await page.getByTestId('train-backend-label').textContent(), /CPU/);
   // Without --enable-unsafe-webgpu there is no adapter: the reason is shown.
   assert.match(await page.getByTestId('train-backend-reason').textContent(), /WebGPU/);
-  await waitTrain(page, (s) => s.points >= 4 && s.tests >= 1);
+  // The charts are drawn at the next frame (at most four times a second).
+  await waitTrain(page, (s) => s.points >= 4 && s.tests >= 1 && !s.chartsPending);
   assert.notEqual(await canvasDigest(page, 'train-chart-return'), firstChart, 'the chart grows');
   assert.ok((await colours(page, 'train-heatmap')) > 2, 'a test column is drawn');
   assert.ok(Number(await page.getByTestId('train-updates').textContent()) >= 4);
@@ -132,6 +133,7 @@ test('the charts are drawn every n-th update when asked, and the choice can chan
   const { page, errors } = await openPage(browser);
   await fillForm(page, { ...SMALL, 'train-test-every': 0 });
   await page.getByTestId('train-draw-every').selectOption('25');
+  await waitTrain(page, (s) => !s.chartsPending);
   const blank = await canvasDigest(page, 'train-chart-return');
   await page.getByTestId('train-start').click();
   await waitTrain(page, (s) => s.updates >= 12);
@@ -154,7 +156,7 @@ test('nav2\'s 1,956 tasks are drawn in bands per level, with a readout per band'
   await page.getByTestId('train-start').click();
   await waitTrain(page, (s) => s.tests >= 1);
   await page.getByTestId('train-pause').click();
-  await waitTrain(page, (s) => !s.running, null, 60_000);
+  await waitTrain(page, (s) => !s.running && !s.chartsPending, null, 60_000);
   const note = await page.getByTestId('train-heat-sample').textContent();
   assert.match(note, /fresh sample of 24 tasks per level/);
   const bands = Number(/1956 tasks in (\d+) bands/.exec(note)?.[1]);
@@ -199,6 +201,52 @@ test('while a file loads, Start waits for it (it would reach the run being repla
   await waitTrain(page, (s, n) => s.updates > n, loaded);
   await page.getByTestId('train-pause').click();
   await waitTrain(page, (s) => !s.running, null, 60_000);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('a chart of 200,000 updates draws, its line at most four vertices a pixel column that keep each column\'s extremes', async () => {
+  const { page, errors } = await openPage(browser);
+  const r = await page.evaluate(async () => {
+    const { decimateLine, drawLines } = await import(new URL('web/chart.js', location.href).href);
+    // A noisy series with one spike: what a long run's episode returns look like.
+    let seed = 7;
+    const noise = () => ((seed = (seed * 1103515245 + 12345) % 2 ** 31) / 2 ** 31);
+    const points = Array.from({ length: 200_000 }, (_, i) => [i, i === 123_457 ? 50 : noise()]);
+    const canvas = document.createElement('canvas');
+    canvas.width = 400;
+    canvas.height = 120;
+    drawLines(canvas, [{ points, colour: '#000' }, { points: points.filter((_, i) => i % 5 === 0), colour: '#f00', dots: true }]);
+    const px = (x) => (x / 200_000) * 300;
+    const py = (y) => 100 - 2 * y;
+    const line = decimateLine(points, px, py);
+    // Per column: the extremes of all points against those of the decimated line.
+    const columns = new Map();
+    for (const [x, y] of points) {
+      const c = Math.floor(px(x));
+      const [lo, hi] = columns.get(c) ?? [Infinity, -Infinity];
+      columns.set(c, [Math.min(lo, py(y)), Math.max(hi, py(y))]);
+    }
+    const kept = new Map();
+    for (const [x, y] of line) {
+      const c = Math.floor(x);
+      const [lo, hi] = kept.get(c) ?? [Infinity, -Infinity];
+      kept.set(c, [Math.min(lo, y), Math.max(hi, y)]);
+    }
+    const sameExtremes = [...columns].every(([c, e]) => kept.get(c)?.[0] === e[0] && kept.get(c)?.[1] === e[1]);
+    const increasing = line.every((p, i) => i === 0 || p[0] >= line[i - 1][0]);
+    return {
+      vertices: line.length, columns: columns.size, sameExtremes, increasing,
+      ends: line[0][0] === px(0) && line[0][1] === py(points[0][1])
+        && line[line.length - 1][0] === px(199_999) && line[line.length - 1][1] === py(points[199_999][1]),
+      spike: line.some(([, y]) => y === py(50)),
+    };
+  });
+  assert.ok(r.vertices <= 4 * r.columns, `${r.vertices} vertices for ${r.columns} columns`);
+  assert.ok(r.sameExtremes, 'every column keeps its lowest and highest point');
+  assert.ok(r.increasing, 'the vertices stay in the order of the points');
+  assert.ok(r.spike, 'a one-update spike is drawn');
+  assert.ok(r.ends, 'the line starts at the first point and ends at the last');
   assert.deepEqual(errors, []);
   await page.close();
 });
