@@ -14,12 +14,15 @@
 
 import init, { Training, memory_bytes as memoryBytes } from '../siams-web.js';
 
+/** Every this many updates (and after every test) the world view gets the latest policy… */
+const POLICY_EVERY = 5;
+
 /**
- * The world view gets the latest policy after an update at most this often (ms), and when a
- * run stops: each one is a checkpoint made here and read on the page's main thread, which a
- * fast run (25 updates a second on `state`) would otherwise keep busy.
+ * …but at most this often (ms), and always when a run stops: each one is a checkpoint made
+ * here and read on the page's main thread, which a fast run (25 updates a second on `state`)
+ * would otherwise keep busy.
  */
-const POLICY_INTERVAL_MS = 1000;
+const POLICY_MIN_INTERVAL_MS = 1000;
 
 // A Rust panic in the worker reaches the page's banner through a message.
 self.siamsReportPanic = (message) => self.postMessage({ type: 'panic', message });
@@ -91,7 +94,8 @@ async function run() {
     }
     info = r.info;
     post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests });
-    if (performance.now() - policySentAt >= POLICY_INTERVAL_MS) await sendPolicy();
+    const due = r.metrics.tests || r.metrics.update % POLICY_EVERY === 0;
+    if (due && performance.now() - policySentAt >= POLICY_MIN_INTERVAL_MS) await sendPolicy();
     if (saveAfterStep) {
       saveAfterStep = false;
       await save();
