@@ -10,8 +10,8 @@ use siams_env::{Env, ObsMode, Scenario, Space, TaskEnv};
 use siams_ltl::Store;
 use siams_ltl::graph::Vocabulary;
 use siams_policy::{
-    ActionHead, CnnConfig, ConvImpl, DEFAULT_PROP_SLOTS, FilmLayers, Method, ObservationConfig,
-    PolicyConfig,
+    ActionHead, CnnConfig, ConvImpl, DEFAULT_PROP_SLOTS, FilmLayers, Method, MlpConfig,
+    ObservationConfig, PolicyConfig,
 };
 use siams_spec::{Holdout, SpecRanges, SpecRegion};
 
@@ -204,6 +204,11 @@ pub struct TrainConfig {
     /// burn's on a GPU) or `burn` (burn's conv2d everywhere). Both compute the same function;
     /// `burn` is there to compare speed.
     pub conv: ConvImpl,
+    /// The `state` encoder's hidden widths, one linear layer with ReLU each (the layers FiLM
+    /// can modulate); unset is two layers of 64. The paper's CNN has three layers: with two,
+    /// Table 2's `last_two` and `all` are the same placement, so its `state` ablation sets
+    /// three. Only for `state` observations.
+    pub state_encoder: Option<Vec<usize>>,
 }
 
 impl Default for TrainConfig {
@@ -221,6 +226,7 @@ impl Default for TrainConfig {
             film_layers: None,
             holdout: Some(Holdout::default()),
             conv: ConvImpl::Auto,
+            state_encoder: None,
         }
     }
 }
@@ -245,6 +251,10 @@ pub const MAX_TASKS_PER_LEVEL: usize = 100_000;
 pub const MAX_EVAL_EPISODES: usize = 1 << 22;
 /// The most threads stepping environments.
 pub const MAX_THREADS: usize = 256;
+/// The most hidden layers of the `state` encoder (`state_encoder`).
+pub const MAX_STATE_LAYERS: usize = 8;
+/// The widest hidden layer of the `state` encoder.
+pub const MAX_STATE_WIDTH: usize = 4096;
 
 /// `value` of `field` is between 1 and `max`.
 pub(crate) fn check_size(field: &'static str, value: usize, max: usize) -> Result<(), TrainError> {
@@ -334,6 +344,34 @@ impl TrainConfig {
             holdout
                 .validate(&SpecRanges::default())
                 .map_err(|e| TrainError::config("holdout", e.to_string()))?;
+        }
+        if let Some(widths) = &self.state_encoder {
+            self.validate_state_encoder(widths)?;
+        }
+        Ok(())
+    }
+
+    /// `state_encoder` names 1 to [`MAX_STATE_LAYERS`] widths of 1 to [`MAX_STATE_WIDTH`], for
+    /// a run on `state` (the pixel CNN's layout is the paper's).
+    fn validate_state_encoder(&self, widths: &[usize]) -> Result<(), TrainError> {
+        const FIELD: &str = "state_encoder";
+        if self.obs != ObsMode::State {
+            return Err(TrainError::config(
+                FIELD,
+                "is the `state` encoder's layout, but this run observes pixels (unset it)",
+            ));
+        }
+        if widths.is_empty() || widths.len() > MAX_STATE_LAYERS {
+            return Err(TrainError::config(
+                FIELD,
+                format!(
+                    "must name 1 to {MAX_STATE_LAYERS} hidden widths, got {}",
+                    widths.len()
+                ),
+            ));
+        }
+        for &w in widths {
+            check_size("state_encoder's widths", w, MAX_STATE_WIDTH)?;
         }
         Ok(())
     }
@@ -437,6 +475,10 @@ impl TrainConfig {
                 conv: self.conv,
                 ..CnnConfig::default()
             },
+            mlp: self
+                .state_encoder
+                .clone()
+                .map_or_else(MlpConfig::default, |hidden| MlpConfig { hidden }),
             ..PolicyConfig::default()
         })
     }
@@ -515,6 +557,62 @@ mod tests {
         let p = arm.policy_config().unwrap();
         assert!(matches!(p.action, ActionHead::Gaussian { dim: 3, .. }));
         assert_eq!(p.film_layers, FilmLayers::All);
+    }
+
+    /// With two `state` layers `last_two` is `all`; with three (Table 2's `state` ablation) the
+    /// three placements modulate one, two and three layers.
+    #[test]
+    fn a_three_layer_state_encoder_separates_the_film_placements() {
+        use burn::module::Module;
+        let params = |hidden: Option<Vec<usize>>, film: FilmLayers| {
+            let c = TrainConfig {
+                scenario: Scenario::Nav2,
+                obs: ObsMode::State,
+                film_layers: Some(film),
+                state_encoder: hidden,
+                ..TrainConfig::default()
+            };
+            c.validate().unwrap();
+            let p = c.policy_config().unwrap();
+            p.init(&burn::tensor::Device::flex()).unwrap().num_params()
+        };
+        let [last, last_two, all] =
+            [FilmLayers::Last, FilmLayers::LastTwo, FilmLayers::All].map(|f| params(None, f));
+        assert!(
+            last < last_two && last_two == all,
+            "{last} {last_two} {all}"
+        );
+        let three = Some(vec![64, 64, 64]);
+        let [last, last_two, all] = [FilmLayers::Last, FilmLayers::LastTwo, FilmLayers::All]
+            .map(|f| params(three.clone(), f));
+        assert!(last < last_two && last_two < all, "{last} {last_two} {all}");
+        // FiLM's α and β per modulated layer's 64 units, from the spec: the same per layer.
+        assert_eq!(last_two - last, all - last_two);
+    }
+
+    #[test]
+    fn a_state_encoder_layout_is_checked() {
+        let state = |hidden: Vec<usize>| TrainConfig {
+            obs: ObsMode::State,
+            state_encoder: Some(hidden),
+            ..TrainConfig::default()
+        };
+        let err = |c: TrainConfig| c.validate().unwrap_err().to_string();
+        assert!(err(state(vec![])).contains("1 to 8 hidden widths"));
+        assert!(err(state(vec![64; 9])).contains("got 9"));
+        assert!(err(state(vec![64, 0])).contains("at least 1"));
+        assert!(err(state(vec![1 << 20])).contains("at most 4096"));
+        let pixels = TrainConfig {
+            state_encoder: Some(vec![64, 64, 64]),
+            ..TrainConfig::default()
+        };
+        let e = err(pixels);
+        assert!(e.contains("state_encoder") && e.contains("pixels"), "{e}");
+        state(vec![32, 64, 128]).validate().unwrap();
+        // A config of before the field reads as unset: two layers of 64.
+        let old: TrainConfig = serde_json::from_str(r#"{"obs":"state"}"#).unwrap();
+        assert_eq!(old.state_encoder, None);
+        assert_eq!(old.policy_config().unwrap().mlp, MlpConfig::default());
     }
 
     #[test]
