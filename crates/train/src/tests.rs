@@ -135,6 +135,23 @@ fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
     assert!(matches!(err, TrainError::Io { .. }), "{err}");
 }
 
+/// A run with its own `state` encoder layout trains, and its checkpoint comes back with the
+/// same layout and outputs (the layout travels in the checkpoint's config).
+#[test]
+fn a_three_layer_state_encoder_trains_and_its_checkpoint_reads_back() {
+    let config = TrainConfig {
+        state_encoder: Some(vec![32, 16, 8]),
+        film_layers: Some(siams_policy::FilmLayers::LastTwo),
+        ..tiny(Method::Siams)
+    };
+    let mut t = Trainer::new(config).unwrap();
+    assert!(t.step_blocking().unwrap().policy_loss.is_finite());
+    let resumed = Trainer::from_checkpoint(&t.checkpoint_blocking().unwrap()).unwrap();
+    assert_eq!(resumed.config().state_encoder, Some(vec![32, 16, 8]));
+    assert_eq!(resumed.policy_config().mlp.hidden, [32, 16, 8]);
+    assert_eq!(outputs(&t), outputs(&resumed));
+}
+
 #[test]
 fn bad_checkpoints_say_what_is_wrong() {
     let t = Trainer::new(tiny(Method::Siams)).unwrap();
