@@ -31,7 +31,8 @@
 //! when due) is finished and skipped; one with a checkpoint resumes; one without starts afresh,
 //! after clearing what an earlier start left before its first checkpoint. A raised budget
 //! trains on and evaluates again (a budget below what a run has done fails that run: its
-//! checkpoint has trained longer); any other change of a started run's config is refused.
+//! checkpoint has trained longer; a run that stopped at the budget, up to one rollout past it,
+//! goes on to its evaluations); any other change of a started run's config is refused.
 //! Each run is single-threaded unless the base config sets `threads`.
 
 use std::fs;

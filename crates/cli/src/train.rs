@@ -69,9 +69,12 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         let mut trainer = Trainer::from_checkpoint_on(&bytes, request.device.device()?)
             .map_err(|e| bad_input(format!("--resume: {e}")))?;
         if let Some(steps) = request.resume_steps {
-            if steps < trainer.env_steps() {
+            // A run that stopped at this budget is done (a sweep killed while evaluating it
+            // resumes it so); one that trained past it cannot be made shorter.
+            if steps < trainer.env_steps() && !trainer.stopped_at_budget(steps) {
                 return Err(bad_input(format!(
-                    "--steps {steps} is below the {} steps this run has done",
+                    "--steps {steps} is below the {} steps this run has done (it trained past \
+                     that budget)",
                     trainer.env_steps()
                 )));
             }

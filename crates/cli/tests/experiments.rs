@@ -257,6 +257,63 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     assert_eq!(sweep().last().unwrap()["skipped"], 4);
 }
 
+/// Regression: a run stops up to one rollout past its budget (100 steps at 64 a rollout: 128),
+/// and a sweep killed while evaluating it resumed it with `--steps 100`, which `siams train`
+/// refused as "below the 128 steps this run has done": the run failed and was never evaluated.
+#[test]
+fn a_run_killed_while_evaluating_is_evaluated_when_the_sweep_resumes() {
+    let dir = TempDir(std::env::temp_dir().join(format!("siams-evalkill-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&dir.0);
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let grid = dir.0.join("grid.toml");
+    let text = GRID
+        .replace("total_steps = 128", "total_steps = 100")
+        .replace(r#"method = ["siams", "naive"]"#, r#"method = ["siams"]"#)
+        .replace("seed = [1, 2]", "seed = [1]");
+    std::fs::write(&grid, text).unwrap();
+    let out = dir.0.join("runs");
+    let sweep = || lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert_eq!(sweep().last().unwrap()["finished"], 1);
+    let run = out.join("method-siams_seed-1");
+    let trained = std::fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    assert_eq!(
+        trained.lines().count(),
+        2,
+        "two updates of 64 steps reach 100"
+    );
+
+    // Killed during the evaluation: the checkpoint is there, the evaluations are not.
+    for file in ["eval.json", "eval-holdout.json"] {
+        std::fs::remove_file(run.join(file)).unwrap();
+    }
+    let again = sweep();
+    assert_eq!(again.last().unwrap()["finished"], 1, "{again:?}");
+    assert_eq!(again.last().unwrap()["failed"], 0, "{again:?}");
+    assert!(run.join("eval.json").exists() && run.join("eval-holdout.json").exists());
+    // Nothing trained again: the same two updates.
+    assert_eq!(
+        std::fs::read_to_string(run.join("metrics.jsonl")).unwrap(),
+        trained
+    );
+
+    // A budget the run trained past is still refused (64: its second update began at 64).
+    let output = siams(&[
+        "train",
+        "--resume",
+        "--steps",
+        "64",
+        "--out",
+        path(&run),
+        "--quiet",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&output.stderr).contains("trained past that budget"),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
 #[test]
 fn bad_grids_and_folders_are_refused() {
     let dir = TempDir(std::env::temp_dir().join(format!("siams-badgrid-{}", std::process::id())));

@@ -355,6 +355,15 @@ impl Trainer {
         self.env_steps >= self.config.step_budget()
     }
 
+    /// Whether a run with a budget of `total_steps` would have stopped where this one stands:
+    /// it has reached the budget, and its last update began below it. (An update takes a
+    /// whole rollout, so a run ends up to one rollout past its budget: 4,001,792 steps for 4 M
+    /// at 2,048 a rollout.)
+    pub fn stopped_at_budget(&self, total_steps: u64) -> bool {
+        let rollout = self.config.ppo.batch_size() as u64;
+        self.env_steps >= total_steps && self.env_steps.saturating_sub(rollout) < total_steps
+    }
+
     /// One rollout and one PPO update, then a curriculum test when one is due (every
     /// `test.every_updates` updates, and before the first with `test.at_start`).
     pub async fn step(&mut self) -> Result<UpdateMetrics, TrainError> {
