@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use serde_json::{Value, json};
-use siams_env::Scenario;
-use siams_policy::FilmLayers;
+use siams_env::{ObsMode, Scenario};
+use siams_policy::{FilmLayers, MlpConfig};
 use siams_report::{Summary, stars, welch_t_test};
 use siams_train::{EvalReport, TrainConfig};
 
@@ -137,10 +137,7 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
             Err(_) => Ok(None),
         }
     };
-    let mut value = serde_json::to_value(&config)?;
-    value["film_layers"] = film_layers_field(&config);
-    let mut fields = BTreeMap::new();
-    flatten("", &value, &mut fields);
+    let fields = row_fields(&config)?;
     let tests = read_tests(&folder.join(METRICS_FILE))?;
     Ok(RunFolder {
         path: folder.to_path_buf(),
@@ -165,6 +162,32 @@ fn film_layers_field(config: &TrainConfig) -> Value {
         Some(layers) if layers != default => serde_json::to_value(layers).unwrap_or(Value::Null),
         _ => json!(DEFAULT_FILM),
     }
+}
+
+/// The `state_encoder` field as rows read it: a `state` run's hidden widths, the default
+/// (`[64, 64]`) written out, so that a row says what its encoder was; null for pixels (the
+/// paper's CNN).
+fn state_encoder_field(config: &TrainConfig) -> Value {
+    match config.obs {
+        ObsMode::State => json!(
+            config
+                .state_encoder
+                .clone()
+                .unwrap_or_else(|| MlpConfig::default().hidden)
+        ),
+        ObsMode::Pixels => Value::Null,
+    }
+}
+
+/// A run's config as `a.b.c → leaf` fields, with `film_layers` and `state_encoder` as rows
+/// read them.
+fn row_fields(config: &TrainConfig) -> Result<BTreeMap<String, Value>> {
+    let mut value = serde_json::to_value(config)?;
+    value["film_layers"] = film_layers_field(config);
+    value["state_encoder"] = state_encoder_field(config);
+    let mut fields = BTreeMap::new();
+    flatten("", &value, &mut fields);
+    Ok(fields)
 }
 
 /// An evaluation's success rates are rates (in [0, 1]), and its mean is their mean.
@@ -729,10 +752,13 @@ mod tests {
             seed,
             ..TrainConfig::default()
         };
-        let mut value = serde_json::to_value(&config).unwrap();
-        value["film_layers"] = film_layers_field(&config);
-        let mut fields = BTreeMap::new();
-        flatten("", &value, &mut fields);
+        run_of(config, train, held)
+    }
+
+    fn run_of(config: TrainConfig, train: f32, held: f32) -> RunFolder {
+        let method = serde_json::to_value(config.method).unwrap();
+        let (method, scenario, seed) = (method.as_str().unwrap(), config.scenario, config.seed);
+        let fields = row_fields(&config).unwrap();
         let report = |mean_success| EvalReport {
             tasks: Vec::new(),
             mean_success,
@@ -870,5 +896,52 @@ mod tests {
             md.contains("film_layers `default`: the scenario's own (nav1: last, arm: all)."),
             "{md}"
         );
+    }
+
+    /// A 3-layer `state` encoder's rows say so, and compare with the 3-layer SIAMS default,
+    /// not the 2-layer one (Table 2 with three placements).
+    #[test]
+    fn state_encoder_rows_write_the_layout_and_compare_within_it() {
+        let state = |seed, film, encoder: Option<Vec<usize>>, train| {
+            run_of(
+                TrainConfig {
+                    scenario: Scenario::Arm,
+                    obs: ObsMode::State,
+                    seed,
+                    film_layers: film,
+                    state_encoder: encoder,
+                    ..TrainConfig::default()
+                },
+                train,
+                train,
+            )
+        };
+        let three = || Some(vec![64, 64, 64]);
+        let mut runs = Vec::new();
+        for seed in 0..3u64 {
+            let wobble = seed as f32 * 0.01;
+            runs.push(state(seed, None, None, 0.97 + wobble));
+            runs.push(state(seed, None, three(), 0.50 + wobble));
+            runs.push(state(seed, Some(FilmLayers::Last), three(), 0.51 + wobble));
+        }
+        let table = tabulate(&runs).unwrap();
+        assert_eq!(table.row_keys, ["film_layers", "state_encoder"]);
+        let labels: Vec<(&Value, &Value)> = table
+            .rows
+            .iter()
+            .map(|r| (&r.keys["film_layers"], &r.keys["state_encoder"]))
+            .collect();
+        assert_eq!(
+            labels,
+            // In the order of their values' text.
+            [
+                (&json!("default"), &json!([64, 64, 64])),
+                (&json!("default"), &json!([64, 64])),
+                (&json!("last"), &json!([64, 64, 64])),
+            ]
+        );
+        // Against the 2-layer default (0.97) 0.51 would be starred; against its own, not.
+        assert_eq!(table.rows[2].cells["arm"][&Specs::Training].stars, "");
+        assert!(markdown(&table).contains("| last | [64,64,64] |"));
     }
 }
