@@ -626,6 +626,22 @@ export function startWorld(api) {
   }
 
   /** Takes the world's fields of a link (deleting them from `fields`); notes what it could not. */
+  /**
+   * Puts what a link of the world can name back at the page's defaults (the seed, the agent's
+   * source, speed and greedy choice): a link leaves out what was at its default when it was
+   * made, so a lesson's link after another lesson starts from those. (Whether the agent runs
+   * stays the page's own choice on arrival.)
+   */
+  function resetLinkFields() {
+    seed = Number(seedInput.defaultValue);
+    seedInput.value = seedInput.defaultValue;
+    for (const id of ['world-policy-source', 'world-policy-speed']) {
+      const select = $(id);
+      select.value = ([...select.options].find((o) => o.defaultSelected) ?? select.options[0]).value;
+    }
+    $('world-policy-greedy').checked = $('world-policy-greedy').defaultChecked;
+  }
+
   function applyLink(fields) {
     const notes = [];
     const take = (key) => {
@@ -641,6 +657,7 @@ export function startWorld(api) {
         notes.push(`s = ${JSON.stringify(scenario)} is not a scenario (nav1, nav2, arm)`);
       } else {
         stopPolicy();
+        resetLinkFields();
         useScenario(scenario, { fresh: true });
         if (task !== null) setTask(task);
         if (state.scenario !== scenario) notes.push(`s = ${scenario} does not have the formula's propositions`);

@@ -136,6 +136,9 @@ test('a lesson\'s link sets the page up afresh and sets the agent going', async 
   await page.getByTestId('lesson-link').filter({ hasText: 'without' }).click();
   await page.waitForFunction(() => document.querySelector('[data-testid="train-curriculum"]').value === 'none', null, { timeout: SHOW_MS });
   assert.equal(await page.getByTestId('train-test-every').inputValue(), '10');
+  // What its link leaves out is at the page's default, not the earlier lesson's choice.
+  assert.equal(await page.getByTestId('world-policy-greedy').isChecked(), false);
+  assert.equal(await page.getByTestId('world-seed').inputValue(), '1');
   assert.equal(await page.getByTestId('link-note').isHidden(), true);
   // Every lesson's links are whole: nothing in them is refused.
   for (const href of await page.getByTestId('lesson-link').evaluateAll((as) => as.map((a) => a.getAttribute('href')))) {
