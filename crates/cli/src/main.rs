@@ -134,7 +134,8 @@ struct TrainArgs {
     /// sets a new step budget).
     #[arg(long)]
     resume: bool,
-    /// Write the checkpoint every this many updates (and at the end).
+    /// Write the checkpoint every this many updates (and at the end); a run whose config sets
+    /// `fresh_episodes_every` writes it at those updates instead, where resuming is exact.
     #[arg(long, default_value_t = 10)]
     checkpoint_every: u64,
     /// Threads the run uses: the environments step on them and the CPU backend computes on

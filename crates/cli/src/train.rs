@@ -134,7 +134,13 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
         let m = pool.install(|| trainer.step_blocking())?;
         serde_json::to_writer(&mut metrics, &m)?;
         metrics.write_all(b"\n")?;
-        if m.update.is_multiple_of(every) {
+        // Where episodes start afresh, a checkpoint resumes into the run that never stopped.
+        let due = if trainer.config().fresh_episodes_every > 0 {
+            trainer.at_fresh_episode_point()
+        } else {
+            m.update.is_multiple_of(every)
+        };
+        if due {
             save(&trainer, &checkpoint)?;
         }
         bar.set_position(m.env_steps.min(total));

@@ -20,7 +20,9 @@
 //! Resuming restores the weights, Adam, the counters, the curriculum and the trainer's RNG
 //! exactly. Environment episodes in flight are not saved: the resumed run starts fresh
 //! episodes whose seeds follow `(seed, updates)`, so a resumed run is deterministic but not
-//! identical to one that never stopped.
+//! identical to one that never stopped — unless the checkpoint was taken at one of
+//! `TrainConfig::fresh_episodes_every`'s updates, where the run that never stopped starts the
+//! same fresh episodes.
 //!
 //! Every read of tensor data is async, so a run on WebGPU in the browser can save too: the
 //! weights are read in one transaction into a copy of the policy on `Device::flex()`, whose

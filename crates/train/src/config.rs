@@ -209,6 +209,12 @@ pub struct TrainConfig {
     /// Table 2's `last_two` and `all` are the same placement, so its `state` ablation sets
     /// three. Only for `state` observations.
     pub state_encoder: Option<Vec<usize>>,
+    /// Every this many updates all environments start fresh episodes, seeded by `(seed,
+    /// updates)` exactly as a resumed run's are, so that a run checkpointed at these updates
+    /// and resumed trains the same as one that never stopped (`siams train` then checkpoints
+    /// at them). 0 (the default): episodes run on across updates, and a resumed run starts
+    /// fresh ones wherever it stopped.
+    pub fresh_episodes_every: u64,
 }
 
 impl Default for TrainConfig {
@@ -227,6 +233,7 @@ impl Default for TrainConfig {
             holdout: Some(Holdout::default()),
             conv: ConvImpl::Auto,
             state_encoder: None,
+            fresh_episodes_every: 0,
         }
     }
 }

@@ -135,6 +135,51 @@ fn checkpoint_round_trip_gives_identical_outputs_and_resumes() {
     assert!(matches!(err, TrainError::Io { .. }), "{err}");
 }
 
+/// An update's losses (not its timings), bit for bit.
+fn losses(m: &UpdateMetrics) -> [u32; 5] {
+    [
+        m.policy_loss,
+        m.value_loss,
+        m.entropy,
+        m.approx_kl,
+        m.grad_norm,
+    ]
+    .map(f32::to_bits)
+}
+
+/// Updates 3 and 4 of a 4-update run, straight through and resumed from a checkpoint after
+/// update 2, and the two policies' outputs at the end.
+fn straight_and_resumed(config: TrainConfig) -> [(Vec<[u32; 5]>, Vec<f32>); 2] {
+    let mut straight = Trainer::new(config.clone()).unwrap();
+    let mut stopped = Trainer::new(config).unwrap();
+    for _ in 0..2 {
+        straight.step_blocking().unwrap();
+        stopped.step_blocking().unwrap();
+    }
+    let mut resumed = Trainer::from_checkpoint(&stopped.checkpoint_blocking().unwrap()).unwrap();
+    [&mut straight, &mut resumed].map(|t| {
+        let later = (0..2)
+            .map(|_| losses(&t.step_blocking().unwrap()))
+            .collect();
+        (later, outputs(t))
+    })
+}
+
+/// Regression: a run killed at a session's end and resumed departed from the same run
+/// straight through (fresh episodes where the other's went on), so a grid's numbers depended
+/// on where its runs were interrupted. At a fresh-episode point they are the same run.
+#[test]
+fn a_run_resumed_at_a_fresh_episode_point_trains_as_if_it_never_stopped() {
+    let [straight, resumed] = straight_and_resumed(TrainConfig {
+        fresh_episodes_every: 2,
+        ..tiny(Method::Siams)
+    });
+    assert_eq!(straight, resumed);
+    // Without them, resuming starts other episodes than the run that went on.
+    let [straight, resumed] = straight_and_resumed(tiny(Method::Siams));
+    assert_ne!(straight.0, resumed.0);
+}
+
 /// A run with its own `state` encoder layout trains, and its checkpoint comes back with the
 /// same layout and outputs (the layout travels in the checkpoint's config).
 #[test]

@@ -220,6 +220,8 @@ pub struct Trainer {
     tasks: Vec<Vec<String>>,
     pub(crate) updates: u64,
     pub(crate) env_steps: u64,
+    /// The update count at which the environments last started fresh episodes.
+    envs_fresh_at: Option<u64>,
     rollout: Rollout,
     gathered: Gathered,
 }
@@ -287,16 +289,19 @@ impl Trainer {
             tasks,
             updates: 0,
             env_steps: 0,
+            envs_fresh_at: None,
             rollout: Rollout::default(),
             gathered: Gathered::default(),
         })
     }
 
-    /// Rebuilds the environment batch for a resumed run: seeded by `(seed, updates)`, with the
+    /// Rebuilds the environment batch for a resumed run, and every
+    /// [`TrainConfig::fresh_episodes_every`] updates: seeded by `(seed, updates)`, with the
     /// curriculum's current task sources.
     pub(crate) fn reseed_envs(&mut self) -> Result<(), TrainError> {
         let env_seed = episode_seed(self.config.seed, RESUME_STREAM, self.updates);
         self.envs = build_envs(&self.config, &self.curriculum, &mut self.rng, env_seed)?;
+        self.envs_fresh_at = Some(self.updates);
         self.space.forget(Pool::Train);
         Ok(())
     }
@@ -350,6 +355,14 @@ impl Trainer {
         self.config.total_steps = Some(total_steps);
     }
 
+    /// Whether the run stands at an update where all environments start fresh episodes
+    /// ([`TrainConfig::fresh_episodes_every`]): a checkpoint taken here resumes into the
+    /// same run as one that never stopped.
+    pub fn at_fresh_episode_point(&self) -> bool {
+        let every = self.config.fresh_episodes_every;
+        every > 0 && self.updates > 0 && self.updates.is_multiple_of(every)
+    }
+
     /// Whether the configured number of environment steps has been reached.
     pub fn done(&self) -> bool {
         self.env_steps >= self.config.step_budget()
@@ -367,6 +380,10 @@ impl Trainer {
     /// One rollout and one PPO update, then a curriculum test when one is due (every
     /// `test.every_updates` updates, and before the first with `test.at_start`).
     pub async fn step(&mut self) -> Result<UpdateMetrics, TrainError> {
+        if self.at_fresh_episode_point() && self.envs_fresh_at != Some(self.updates) {
+            // What resuming from a checkpoint taken here does (it reseeds once, on load).
+            self.reseed_envs()?;
+        }
         let mut tests = None;
         if self.updates == 0 && self.config.test.at_start && self.curriculum.history.is_empty() {
             tests = Some(self.test().await?);
