@@ -314,6 +314,49 @@ fn a_run_killed_while_evaluating_is_evaluated_when_the_sweep_resumes() {
     );
 }
 
+/// `siams train` checkpoints at `fresh_episodes_every`'s updates, so a run stopped there and
+/// resumed writes the metrics of the run that never stopped (timings aside).
+#[test]
+fn a_run_stopped_and_resumed_at_fresh_episodes_writes_the_same_metrics() {
+    let dir = TempDir(std::env::temp_dir().join(format!("siams-fresh-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&dir.0);
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let config = dir.0.join("config.json");
+    std::fs::write(
+        &config,
+        r#"{"obs":"state","seed":3,"fresh_episodes_every":2,
+            "ppo":{"envs":2,"steps":16,"epochs":1,"minibatch_size":16},
+            "test":{"episodes_per_task":1,"every_updates":3}}"#,
+    )
+    .unwrap();
+    let train = |out: &Path, more: &[&str]| {
+        let mut args = vec!["train", "--out", path(out), "--quiet"];
+        args.extend_from_slice(more);
+        lines(&args)
+    };
+    let (straight, stopped) = (dir.0.join("straight"), dir.0.join("stopped"));
+    train(&straight, &["--config", path(&config), "--steps", "128"]);
+    // Stopped after update 2 (a fresh-episode point), then resumed to the same budget.
+    train(&stopped, &["--config", path(&config), "--steps", "64"]);
+    train(&stopped, &["--resume", "--steps", "128"]);
+    let metrics = |run: &Path| -> Vec<Value> {
+        std::fs::read_to_string(run.join("metrics.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut m: Value = serde_json::from_str(l).unwrap();
+                for timing in ["sps", "rollout_seconds", "update_seconds"] {
+                    m.as_object_mut().unwrap().remove(timing);
+                }
+                m
+            })
+            .collect()
+    };
+    let (a, b) = (metrics(&straight), metrics(&stopped));
+    assert_eq!(a.len(), 4);
+    assert_eq!(a, b);
+}
+
 #[test]
 fn bad_grids_and_folders_are_refused() {
     let dir = TempDir(std::env::temp_dir().join(format!("siams-badgrid-{}", std::process::id())));
