@@ -497,10 +497,12 @@ pub fn tabulate(runs: &[RunFolder]) -> Result<Table> {
     })
 }
 
-/// The paper's row order: SIAMS, CARE, Naive, Soft-Module; the symbol curriculum first.
-fn row_order(row: &Row) -> (usize, usize, String) {
+/// The paper's row order: SIAMS, CARE, Naive, Soft-Module; the symbol curriculum first; then
+/// by state encoder (the default first) and FiLM placement (default, last, last two, all).
+fn row_order(row: &Row) -> (usize, usize, Vec<u64>, usize, String) {
     let method = ["siams", "care", "naive", "soft_module"];
     let curriculum = ["symbol", "anti", "none"];
+    let film = [DEFAULT_FILM, "last", "last_two", "all"];
     let rank = |key: &str, order: &[&str]| {
         row.keys
             .get(key)
@@ -508,9 +510,22 @@ fn row_order(row: &Row) -> (usize, usize, String) {
             .and_then(|v| order.iter().position(|o| *o == v))
             .unwrap_or(order.len())
     };
+    // An encoder's rows together, the default (fewer layers) first.
+    let encoder = row
+        .keys
+        .get("state_encoder")
+        .and_then(Value::as_array)
+        .map(|widths| {
+            let mut key = vec![widths.len() as u64];
+            key.extend(widths.iter().filter_map(Value::as_u64));
+            key
+        })
+        .unwrap_or_default();
     (
         rank("method", &method),
         rank("curriculum", &curriculum),
+        encoder,
+        rank("film_layers", &film),
         serde_json::to_string(&row.keys).unwrap_or_default(),
     )
 }
@@ -933,10 +948,10 @@ mod tests {
             .collect();
         assert_eq!(
             labels,
-            // In the order of their values' text.
+            // An encoder's rows together, the default first.
             [
-                (&json!("default"), &json!([64, 64, 64])),
                 (&json!("default"), &json!([64, 64])),
+                (&json!("default"), &json!([64, 64, 64])),
                 (&json!("last"), &json!([64, 64, 64])),
             ]
         );
