@@ -39,30 +39,42 @@ function extent(series) {
  */
 export function decimateLine(points, px, py) {
   const out = [];
-  // The current column's first, lowest, highest and last points: [index, x, y] each.
-  let first = null;
-  let lo = null;
-  let hi = null;
-  let last = null;
+  // The current pixel column, and the indices of its first, lowest, highest and last points.
+  let column = null;
+  let first = 0;
+  let lo = 0;
+  let hi = 0;
+  let last = 0;
+  let loY = 0;
+  let hiY = 0;
   const flush = () => {
-    if (!first) return;
-    const keep = [first, lo, hi, last].sort((p, q) => p[0] - q[0]);
-    keep.forEach((p, i) => {
-      if (i === 0 || p[0] !== keep[i - 1][0]) out.push([p[1], p[2]]);
+    if (column === null) return;
+    const keep = [first, lo, hi, last].sort((i, j) => i - j);
+    keep.forEach((i, k) => {
+      if (k === 0 || i !== keep[k - 1]) out.push([px(points[i][0]), py(points[i][1])]);
     });
   };
   points.forEach(([x, y], i) => {
-    const cx = px(x);
     const cy = py(y);
-    if (!first || Math.floor(cx) !== Math.floor(first[1])) {
+    const c = Math.floor(px(x));
+    if (c !== column) {
       flush();
-      first = [i, cx, cy];
-      lo = first;
-      hi = first;
+      column = c;
+      first = i;
+      lo = i;
+      hi = i;
+      loY = cy;
+      hiY = cy;
     }
-    last = [i, cx, cy];
-    if (cy < lo[2]) lo = last;
-    if (cy > hi[2]) hi = last;
+    last = i;
+    if (cy < loY) {
+      lo = i;
+      loY = cy;
+    }
+    if (cy > hiY) {
+      hi = i;
+      hiY = cy;
+    }
   });
   flush();
   return out;

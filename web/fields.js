@@ -32,3 +32,8 @@ export function readNumber(input, { whole = false, min = -Infinity, name = field
   if (value < min) return { ok: false, message: `${name}: ${text} is below ${min}` };
   return { ok: true, value };
 }
+
+/** The value a select shows when the page loads: its `selected` option's, else the first's. */
+export function defaultChoice(select) {
+  return ([...select.options].find((o) => o.defaultSelected) ?? select.options[0])?.value;
+}

@@ -6,7 +6,7 @@
 
 import { drawHeatmap, drawLines, heatmapCell, heatmapNote } from './chart.js';
 import { downloadFile } from './download.js';
-import { readNumber } from './fields.js';
+import { defaultChoice, readNumber } from './fields.js';
 import { guard } from './guard.js';
 
 const $ = (id) => document.getElementById(id);
@@ -399,7 +399,7 @@ export function startTraining() {
   function linkFields() {
     return formControls()
       .filter((el) => (el instanceof HTMLSelectElement
-        ? el.value !== ([...el.options].find((o) => o.defaultSelected) ?? el.options[0])?.value
+        ? el.value !== defaultChoice(el)
         : el.value !== el.defaultValue))
       .map((el) => [`train.${el.id.slice('train-'.length)}`, el.value]);
   }

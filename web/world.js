@@ -7,7 +7,7 @@
 
 import { describePolicy, shippedPolicy } from './agents.js';
 import { downloadFile } from './download.js';
-import { readNumber } from './fields.js';
+import { defaultChoice, readNumber } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
 
@@ -635,10 +635,7 @@ export function startWorld(api) {
   function resetLinkFields() {
     seed = Number(seedInput.defaultValue);
     seedInput.value = seedInput.defaultValue;
-    for (const id of ['world-policy-source', 'world-policy-speed']) {
-      const select = $(id);
-      select.value = ([...select.options].find((o) => o.defaultSelected) ?? select.options[0]).value;
-    }
+    for (const id of ['world-policy-source', 'world-policy-speed']) $(id).value = defaultChoice($(id));
     $('world-policy-greedy').checked = $('world-policy-greedy').defaultChecked;
   }
 

@@ -42,6 +42,17 @@ episodes = 2
 
 struct TempDir(PathBuf);
 
+impl TempDir {
+    /// An empty folder `siams-NAME-PID` in the system's temporary folder, removed on drop.
+    fn fresh(name: &str) -> TempDir {
+        let dir =
+            TempDir(std::env::temp_dir().join(format!("siams-{name}-{}", std::process::id())));
+        let _ = std::fs::remove_dir_all(&dir.0);
+        std::fs::create_dir_all(&dir.0).unwrap();
+        dir
+    }
+}
+
 impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
@@ -54,9 +65,7 @@ fn path(p: &Path) -> &str {
 
 #[test]
 fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
-    let dir = TempDir(std::env::temp_dir().join(format!("siams-sweep-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&dir.0);
-    std::fs::create_dir_all(&dir.0).unwrap();
+    let dir = TempDir::fresh("sweep");
     let grid = dir.0.join("grid.toml");
     std::fs::write(&grid, GRID).unwrap();
     let out = dir.0.join("runs");
@@ -262,9 +271,7 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
 /// refused as "below the 128 steps this run has done": the run failed and was never evaluated.
 #[test]
 fn a_run_killed_while_evaluating_is_evaluated_when_the_sweep_resumes() {
-    let dir = TempDir(std::env::temp_dir().join(format!("siams-evalkill-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&dir.0);
-    std::fs::create_dir_all(&dir.0).unwrap();
+    let dir = TempDir::fresh("evalkill");
     let grid = dir.0.join("grid.toml");
     let text = GRID
         .replace("total_steps = 128", "total_steps = 100")
@@ -318,9 +325,7 @@ fn a_run_killed_while_evaluating_is_evaluated_when_the_sweep_resumes() {
 /// resumed writes the metrics of the run that never stopped (timings aside).
 #[test]
 fn a_run_stopped_and_resumed_at_fresh_episodes_writes_the_same_metrics() {
-    let dir = TempDir(std::env::temp_dir().join(format!("siams-fresh-{}", std::process::id())));
-    let _ = std::fs::remove_dir_all(&dir.0);
-    std::fs::create_dir_all(&dir.0).unwrap();
+    let dir = TempDir::fresh("fresh");
     let config = dir.0.join("config.json");
     std::fs::write(
         &config,
@@ -359,8 +364,7 @@ fn a_run_stopped_and_resumed_at_fresh_episodes_writes_the_same_metrics() {
 
 #[test]
 fn bad_grids_and_folders_are_refused() {
-    let dir = TempDir(std::env::temp_dir().join(format!("siams-badgrid-{}", std::process::id())));
-    std::fs::create_dir_all(&dir.0).unwrap();
+    let dir = TempDir::fresh("badgrid");
     let grid = dir.0.join("grid.toml");
     std::fs::write(&grid, "[grid]\nmethod = [\"siams\", \"banana\"]\n").unwrap();
     let output = siams(&["sweep", path(&grid), "--out", path(&dir.0.join("runs"))]);
