@@ -22,6 +22,7 @@ use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData, Transaction};
 
 use crate::TrainError;
+use crate::bytes::Reader;
 use crate::rollout::floats_of;
 
 /// β₁, as burn's and PyTorch's default.
@@ -113,7 +114,7 @@ impl Adam {
         device: &Device,
     ) -> Result<Adam, TrainError> {
         let sizes = param_sizes(module);
-        let mut reader = Reader { bytes, at: 0 };
+        let mut reader = Reader::new(bytes, "the optimizer state");
         let time = reader.u64()?;
         let count = reader.u64()?;
         let mut moments = HashMap::new();
@@ -142,12 +143,7 @@ impl Adam {
                 },
             );
         }
-        if reader.at != bytes.len() {
-            return Err(TrainError::Corrupted(format!(
-                "{} bytes follow the optimizer state",
-                bytes.len() - reader.at
-            )));
-        }
+        reader.finish()?;
         Ok(Adam {
             epsilon,
             time,
@@ -167,40 +163,6 @@ fn param_sizes<M: Module>(module: &M) -> HashMap<ParamId, usize> {
     let mut sizes = Sizes(HashMap::new());
     module.visit(&mut sizes);
     sizes.0
-}
-
-/// Reads the little-endian fields of [`Adam::state`]'s bytes.
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Result<&[u8], TrainError> {
-        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
-        let end =
-            end.ok_or_else(|| TrainError::Corrupted("the optimizer state ends early".to_owned()))?;
-        let out = &self.bytes[self.at..end];
-        self.at = end;
-        Ok(out)
-    }
-
-    fn u64(&mut self) -> Result<u64, TrainError> {
-        let mut b = [0u8; 8];
-        b.copy_from_slice(self.take(8)?);
-        Ok(u64::from_le_bytes(b))
-    }
-
-    fn floats(&mut self, n: usize) -> Result<Vec<f32>, TrainError> {
-        let len = n
-            .checked_mul(4)
-            .ok_or_else(|| TrainError::Corrupted("the optimizer state is too large".to_owned()))?;
-        Ok(self
-            .take(len)?
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect())
-    }
 }
 
 /// Applies one Adam step to each parameter as the module is mapped.

@@ -16,6 +16,7 @@ use siams_policy::{
 use siams_spec::{Holdout, SpecRanges, SpecRegion};
 
 use crate::TrainError;
+use crate::shards::MAX_SHARDS;
 
 /// PPO's hyper-parameters (LTL2Action's defaults; CleanRL's names).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,6 +57,11 @@ pub struct PpoConfig {
     pub max_grad_norm: f32,
     /// Normalise advantages per minibatch (off: LTL2Action does not; CleanRL does).
     pub normalize_advantages: bool,
+    /// Shards each minibatch's gradient is computed in (1): with `S > 1` the shards' gradients
+    /// are added in shard order (`shards.rs`), computed in parallel by helpers where there are
+    /// some — helper threads natively when `threads > 1`, the page's helper workers — and in
+    /// turn otherwise, so a run's bytes depend on `S` and not on the helpers. CPU backend only.
+    pub shards: usize,
 }
 
 impl Default for PpoConfig {
@@ -76,6 +82,7 @@ impl Default for PpoConfig {
             value_coef: 0.5,
             max_grad_norm: 0.5,
             normalize_advantages: false,
+            shards: 1,
         }
     }
 }
@@ -286,6 +293,7 @@ impl TrainConfig {
             ("ppo.steps", p.steps, MAX_ROLLOUT_STEPS),
             ("ppo.epochs", p.epochs, MAX_EPOCHS),
             ("ppo.minibatch_size", p.minibatch_size, MAX_BATCH),
+            ("ppo.shards", p.shards, MAX_SHARDS),
             (
                 "test.episodes_per_task",
                 self.test.episodes_per_task,
@@ -296,6 +304,15 @@ impl TrainConfig {
         ];
         for (field, value, max) in sizes {
             check_size(field, value, max)?;
+        }
+        if p.shards > p.minibatch_size {
+            return Err(TrainError::config(
+                "ppo.shards",
+                format!(
+                    "must be at most ppo.minibatch_size ({}), got {}",
+                    p.minibatch_size, p.shards
+                ),
+            ));
         }
         if p.batch_size() > MAX_BATCH {
             return Err(TrainError::config(
@@ -657,7 +674,7 @@ mod tests {
     #[test]
     fn sizes_beyond_their_bounds_name_the_field_and_the_limit() {
         type Case = (&'static str, fn(&mut TrainConfig), &'static str);
-        let cases: [Case; 8] = [
+        let cases: [Case; 11] = [
             (
                 "ppo.envs",
                 |c| c.ppo.envs = 1_000_000_000_000,
@@ -673,6 +690,16 @@ mod tests {
             ("test.parallel", |c| c.test.parallel = usize::MAX, "at most"),
             ("threads", |c| c.threads = 0, "at least 1"),
             ("threads", |c| c.threads = 100_000, "at most 256"),
+            ("ppo.shards", |c| c.ppo.shards = 0, "at least 1"),
+            ("ppo.shards", |c| c.ppo.shards = 65, "at most 64"),
+            (
+                "ppo.shards",
+                |c| {
+                    c.ppo.shards = 8;
+                    c.ppo.minibatch_size = 4;
+                },
+                "at most ppo.minibatch_size (4)",
+            ),
             (
                 "ppo.envs",
                 |c| {

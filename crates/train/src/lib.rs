@@ -69,6 +69,7 @@ pub mod adam;
 mod agent;
 mod batch;
 mod block;
+mod bytes;
 pub mod checkpoint;
 pub mod clip;
 mod config;
@@ -81,6 +82,7 @@ pub mod gae;
 pub mod loss;
 pub mod policy;
 mod rollout;
+pub mod shards;
 mod trainer;
 
 pub use agent::Agent;
@@ -103,6 +105,7 @@ pub use eval::{EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, Tas
 pub use policy::{
     EvalSummary, POLICY_MAGIC, POLICY_VERSION, PolicyAbout, PolicyParts, read_policy,
 };
+pub use shards::{MAX_SHARDS, ShardFuture, ShardPool, ShardWorker};
 pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics};
 
 #[cfg(test)]

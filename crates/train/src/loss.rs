@@ -54,21 +54,38 @@ pub struct PpoInputs {
 
 /// PPO's loss for one minibatch (see the module docs).
 pub fn ppo_loss(x: PpoInputs, config: &PpoConfig) -> PpoTerms {
+    ppo_terms(x, config, Tensor::mean)
+}
+
+/// One shard's share of a minibatch's PPO loss: every mean of [`ppo_loss`] becomes the shard's
+/// sum divided by `minibatch` (the whole minibatch's sample count), so the shards' losses, and
+/// their gradients, add up to the minibatch's (see `shards.rs`).
+pub fn ppo_loss_share(x: PpoInputs, config: &PpoConfig, minibatch: usize) -> PpoTerms {
+    let divisor = minibatch as f32;
+    ppo_terms(x, config, move |t: Tensor<1>| t.sum().div_scalar(divisor))
+}
+
+/// The loss with `reduce` as each term's reduction over the samples.
+fn ppo_terms(
+    x: PpoInputs,
+    config: &PpoConfig,
+    reduce: impl Fn(Tensor<1>) -> Tensor<1>,
+) -> PpoTerms {
     let eps = config.clip;
     let log_ratio = x.new_log_prob - x.old_log_prob;
     let ratio = log_ratio.clone().exp();
     let surrogate = (x.advantages.clone().neg() * ratio.clone())
         .max_pair(x.advantages.neg() * ratio.clone().clamp(1.0 - eps, 1.0 + eps));
-    let policy_loss = surrogate.mean();
+    let policy_loss = reduce(surrogate);
 
     let unclipped = (x.value.clone() - x.returns.clone()).square();
     let value_loss = if config.clip_value {
         let clipped = x.old_value.clone() + (x.value - x.old_value).clamp(-eps, eps);
-        unclipped.max_pair((clipped - x.returns).square()).mean()
+        reduce(unclipped.max_pair((clipped - x.returns).square()))
     } else {
-        unclipped.mean()
+        reduce(unclipped)
     };
-    let entropy = x.entropy.mean();
+    let entropy = reduce(x.entropy);
     let entropy_coef = config
         .entropy_coef
         .unwrap_or(crate::config::DISCRETE_ENTROPY_COEF);
@@ -76,8 +93,8 @@ pub fn ppo_loss(x: PpoInputs, config: &PpoConfig) -> PpoTerms {
         + value_loss.clone().mul_scalar(config.value_coef);
 
     let ratio = ratio.detach();
-    let approx_kl = ((ratio.clone().sub_scalar(1.0)) - log_ratio.detach()).mean();
-    let clip_frac = ratio.sub_scalar(1.0).abs().greater_elem(eps).float().mean();
+    let approx_kl = reduce((ratio.clone().sub_scalar(1.0)) - log_ratio.detach());
+    let clip_frac = reduce(ratio.sub_scalar(1.0).abs().greater_elem(eps).float());
     PpoTerms {
         loss,
         policy_loss: policy_loss.detach(),

@@ -534,3 +534,117 @@ fn a_diverging_run_stops_with_an_error_naming_what_diverged() {
     assert_eq!((update, t.updates()), (last_good + 1, last_good));
     assert!(!what.is_empty());
 }
+
+/// A state run whose minibatches are computed in `shards` shards with `threads` threads (so
+/// `min(threads, shards) − 1` helper threads).
+fn sharded(shards: usize, threads: usize) -> TrainConfig {
+    let mut c = tiny(Method::Siams);
+    c.ppo.envs = 4;
+    c.ppo.minibatch_size = 16;
+    c.ppo.shards = shards;
+    c.ppo.normalize_advantages = true;
+    c.threads = threads;
+    c.test.every_updates = 0;
+    c
+}
+
+/// The bits of every parameter.
+fn parameter_bits(trainer: &Trainer) -> Vec<u32> {
+    crate::shards::parameters(&trainer.model)
+        .into_iter()
+        .flatten()
+        .map(f32::to_bits)
+        .collect()
+}
+
+/// Shards computed by helper threads (their own policies and formula stores, sent the
+/// parameters and samples as bytes) give the bits of the same shards computed by the trainer
+/// in turn: where shards are computed does not change a run.
+#[test]
+fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
+    let mut alone = Trainer::new(sharded(3, 1)).unwrap();
+    let mut helped = Trainer::new(sharded(3, 3)).unwrap();
+    assert!(alone.pool.is_none());
+    assert_eq!(helped.pool.as_ref().map(|p| p.helpers()), Some(2));
+    for _ in 0..3 {
+        let (a, b) = (
+            alone.step_blocking().unwrap(),
+            helped.step_blocking().unwrap(),
+        );
+        assert_eq!(losses(&a), losses(&b));
+        assert_eq!(a.clip_frac.to_bits(), b.clip_frac.to_bits());
+    }
+    assert_eq!(parameter_bits(&alone), parameter_bits(&helped));
+    assert_eq!(outputs(&alone), outputs(&helped));
+}
+
+/// The shards' gradients add up to the minibatch's, and their loss terms to its terms.
+#[test]
+fn sharded_gradients_add_up_to_the_minibatch_gradient() {
+    let mut t = Trainer::new(sharded(1, 1)).unwrap();
+    block_on(t.collect()).unwrap();
+    let chunk: Vec<usize> = (0..16).map(|i| (i * 5) % 32).collect();
+    let advantages: Vec<f32> = chunk.iter().map(|&i| t.rollout.advantages[i]).collect();
+    let whole = block_on(t.sharded_gradient(&chunk, &advantages)).unwrap();
+    t.config.ppo.shards = 5;
+    let parts = block_on(t.sharded_gradient(&chunk, &advantages)).unwrap();
+    let (mut compared, mut reached) = (0, 0);
+    for (w, p) in whole.grads.iter().zip(&parts.grads) {
+        assert_eq!(
+            w.is_some(),
+            p.is_some(),
+            "the same parameters get gradients"
+        );
+        if let (Some(w), Some(p)) = (w, p) {
+            reached += 1;
+            let scale = w.iter().fold(1e-6f32, |m, v| m.max(v.abs()));
+            for (a, b) in w.iter().zip(p) {
+                assert!((a - b).abs() <= 1e-4 * scale, "{a} vs {b} (scale {scale})");
+                compared += 1;
+            }
+        }
+    }
+    assert!(
+        reached > 10 && compared > 1000,
+        "{reached} parameters, {compared} values"
+    );
+    for (a, b) in whole.terms.iter().zip(parts.terms) {
+        assert!((a - b).abs() <= 1e-5 * a.abs().max(1.0), "{a} vs {b}");
+    }
+    // And one shard is the minibatch's loss as the unsharded update computes it (means).
+    assert!(whole.terms.iter().all(|v| v.is_finite()));
+}
+
+/// A helper refuses requests that are cut short, padded, or meant for another policy, with
+/// an error, and still computes the next good one.
+#[test]
+fn a_helper_refuses_bad_requests_and_goes_on() {
+    let config = sharded(2, 1);
+    let mut t = Trainer::new(config.clone()).unwrap();
+    block_on(t.collect()).unwrap();
+    let chunk: Vec<usize> = (0..8).collect();
+    let advantages: Vec<f32> = chunk.iter().map(|&i| t.rollout.advantages[i]).collect();
+    let samples =
+        crate::shards::ShardSamples::gather(&t.rollout, &t.space.store, &chunk, &advantages, 16);
+    let params = crate::shards::parameters(&t.model);
+    let request = crate::shards::encode_request(&params, &samples);
+    let mut helper = ShardWorker::new(t.config()).unwrap();
+    let bad = [
+        request[..request.len() - 3].to_vec(),
+        [request.as_slice(), &[0u8; 4]].concat(),
+        crate::shards::encode_request(&params[1..], &samples),
+        vec![0xff; 16],
+    ];
+    for bytes in bad {
+        let error = helper.compute(&bytes).unwrap_err().to_string();
+        assert!(
+            error.contains("shard's request") || error.contains("parameters"),
+            "{error}"
+        );
+    }
+    let answer = helper.compute(&request).unwrap();
+    let count = crate::shards::parameter_count(&t.model);
+    let theirs = crate::shards::ShardGradient::decode(&answer, count).unwrap();
+    let ours = t.local_shard(&chunk, samples).unwrap();
+    assert_eq!(theirs, ours);
+}

@@ -21,6 +21,8 @@
 
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use burn::optim::GradientsParams;
+use std::ops::Range;
+
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -40,6 +42,7 @@ use crate::eval::{
 use crate::gae::{explained_variance, gae};
 use crate::loss::{PpoInputs, ppo_loss};
 use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
+use crate::shards::{self, ShardGradient, ShardPool, ShardSamples};
 use crate::{CurriculumKind, MAX_EVAL_EPISODES, TrainConfig, TrainError};
 
 /// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
@@ -134,7 +137,7 @@ impl UpdateLosses {
 
 /// What the episodes that ended during one rollout did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct EndedEpisodes {
+pub(crate) struct EndedEpisodes {
     count: usize,
     return_sum: f32,
     successes: usize,
@@ -201,6 +204,30 @@ impl ModuleMapper for NumberParams {
     }
 }
 
+/// The helpers of a run with `ppo.shards > 1` (natively, `threads − 1` helper threads, at most
+/// one per shard after the first); fails when sharding is asked of a backend other than the CPU.
+fn shard_pool(
+    config: &TrainConfig,
+    device: &Device,
+) -> Result<Option<Box<dyn ShardPool>>, TrainError> {
+    let shards = config.ppo.shards;
+    if shards <= 1 {
+        return Ok(None);
+    }
+    if *device != Device::flex() {
+        return Err(TrainError::config(
+            "ppo.shards",
+            "more than one shard needs the CPU backend",
+        ));
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    if config.threads > 1 {
+        let helpers = config.threads.min(shards) - 1;
+        return Ok(Some(Box::new(shards::ThreadPool::new(config, helpers)?)));
+    }
+    Ok(None)
+}
+
 /// PPO with a curriculum over one [`VecEnv`], stepped one update at a time.
 pub struct Trainer {
     pub(crate) config: TrainConfig,
@@ -212,7 +239,7 @@ pub struct Trainer {
     envs: VecEnv,
     action_space: Space,
     obs_len: usize,
-    space: TaskSpace,
+    pub(crate) space: TaskSpace,
     runner: EpisodeRunner,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) curriculum: CurriculumState,
@@ -222,8 +249,10 @@ pub struct Trainer {
     pub(crate) env_steps: u64,
     /// The update count at which the environments last started fresh episodes.
     envs_fresh_at: Option<u64>,
-    rollout: Rollout,
+    pub(crate) rollout: Rollout,
     gathered: Gathered,
+    /// Where shards `1..` of each minibatch are computed (`ppo.shards > 1`; none: here).
+    pub(crate) pool: Option<Box<dyn ShardPool>>,
 }
 
 impl Trainer {
@@ -272,6 +301,7 @@ impl Trainer {
         let obs_len = probe.observation_space().len();
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
         let envs = build_envs(&config, &curriculum, &mut rng, env_seed)?;
+        let pool = shard_pool(&config, &infer_device)?;
         Ok(Trainer {
             config,
             policy_config,
@@ -292,6 +322,7 @@ impl Trainer {
             envs_fresh_at: None,
             rollout: Rollout::default(),
             gathered: Gathered::default(),
+            pool,
         })
     }
 
@@ -432,6 +463,12 @@ impl Trainer {
         })
     }
 
+    /// Computes shards `1..` of each minibatch in `pool`'s helpers from now on (`ppo.shards >
+    /// 1`; the page's helper workers). Results do not change: only where shards are computed.
+    pub fn set_shard_pool(&mut self, pool: Box<dyn ShardPool>) {
+        self.pool = Some(pool);
+    }
+
     /// [`Trainer::step`], blocking on the future (native only).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn step_blocking(&mut self) -> Result<UpdateMetrics, TrainError> {
@@ -453,7 +490,7 @@ impl Trainer {
     }
 
     /// Fills the rollout buffer; returns what the episodes that ended during it did.
-    async fn collect(&mut self) -> Result<EndedEpisodes, TrainError> {
+    pub(crate) async fn collect(&mut self) -> Result<EndedEpisodes, TrainError> {
         let (steps, n) = (self.config.ppo.steps, self.config.ppo.envs);
         let model = self.model.valid();
         let dim = match self.action_space {
@@ -603,57 +640,70 @@ impl Trainer {
         for _ in 0..p.epochs {
             shuffle(&mut order, &mut self.rng);
             for chunk in order.chunks(minibatch) {
-                let input = {
-                    let batch = self.rollout.gather(chunk, &mut self.gathered);
-                    self.space.input(&batch, max_symbols, &device)?
-                };
                 let r = &self.rollout;
-                let actions = if r.action_dim == 0 {
-                    let a: Vec<u32> = chunk.iter().map(|&i| r.actions[i]).collect();
-                    Actions::discrete(&a, &device)
-                } else {
-                    let d = r.action_dim;
-                    let rows: Vec<f32> = chunk
-                        .iter()
-                        .flat_map(|&i| r.continuous[i * d..(i + 1) * d].iter().copied())
-                        .collect();
-                    Actions::continuous(&rows, d, &device)?
-                };
                 let pick = |v: &[f32]| -> Vec<f32> { chunk.iter().map(|&i| v[i]).collect() };
                 let mut adv = pick(&r.advantages);
                 if p.normalize_advantages {
                     normalise(&mut adv);
                 }
-                let vector = |v: Vec<f32>| {
-                    let len = v.len();
-                    Tensor::<1>::from_data(TensorData::new(v, [len]), &device)
+                let (mut grads, terms) = if p.shards > 1 {
+                    let g = self.sharded_gradient(chunk, &adv).await?;
+                    let scalar = |v: f32| {
+                        Tensor::<1>::from_data(TensorData::new(vec![v], [1]), &self.infer_device)
+                    };
+                    let terms = g.terms.map(scalar);
+                    (g.into_params(&self.model, &self.infer_device), terms)
+                } else {
+                    let input = {
+                        let batch = self.rollout.gather(chunk, &mut self.gathered);
+                        self.space.input(&batch, max_symbols, &device)?
+                    };
+                    let r = &self.rollout;
+                    let actions = if r.action_dim == 0 {
+                        let a: Vec<u32> = chunk.iter().map(|&i| r.actions[i]).collect();
+                        Actions::discrete(&a, &device)
+                    } else {
+                        let d = r.action_dim;
+                        let rows: Vec<f32> = chunk
+                            .iter()
+                            .flat_map(|&i| r.continuous[i * d..(i + 1) * d].iter().copied())
+                            .collect();
+                        Actions::continuous(&rows, d, &device)?
+                    };
+                    let vector = |v: Vec<f32>| {
+                        let len = v.len();
+                        Tensor::<1>::from_data(TensorData::new(v, [len]), &device)
+                    };
+                    let out = self.model.forward(&input)?;
+                    let terms = ppo_loss(
+                        PpoInputs {
+                            new_log_prob: out.dist.log_prob(&actions)?,
+                            entropy: out.dist.entropy(),
+                            value: out.value,
+                            old_log_prob: vector(pick(&r.log_probs)),
+                            old_value: vector(pick(&r.values)),
+                            advantages: vector(adv),
+                            returns: vector(pick(&r.returns)),
+                        },
+                        &p,
+                    );
+                    let grads = terms.loss.backward();
+                    let logged = [
+                        terms.policy_loss.inner(),
+                        terms.value_loss.inner(),
+                        terms.entropy.inner(),
+                        terms.approx_kl.inner(),
+                        terms.clip_frac.inner(),
+                    ];
+                    (GradientsParams::from_grads(grads, &self.model), logged)
                 };
-                let out = self.model.forward(&input)?;
-                let terms = ppo_loss(
-                    PpoInputs {
-                        new_log_prob: out.dist.log_prob(&actions)?,
-                        entropy: out.dist.entropy(),
-                        value: out.value,
-                        old_log_prob: vector(pick(&r.log_probs)),
-                        old_value: vector(pick(&r.values)),
-                        advantages: vector(adv),
-                        returns: vector(pick(&r.returns)),
-                    },
-                    &p,
-                );
-                let grads = terms.loss.backward();
-                let mut grads = GradientsParams::from_grads(grads, &self.model);
                 let norm = clip_grad_norm(&self.model, &mut grads, p.max_grad_norm);
                 let model = self.model.clone();
                 self.model = self.optim.step(lr, model, grads);
-                logged.extend([
-                    terms.policy_loss.inner(),
-                    terms.value_loss.inner(),
-                    terms.entropy.inner(),
-                    terms.approx_kl.inner(),
-                    terms.clip_frac.inner(),
+                logged.extend(terms);
+                logged.push(
                     norm.map_or_else(|| Tensor::zeros([1], &self.infer_device), Tensor::inner),
-                ]);
+                );
             }
         }
         let parameters = parameter_sum(&self.model);
@@ -693,6 +743,64 @@ impl Trainer {
             grad_norm,
             parameters_finite,
         })
+    }
+
+    /// One minibatch's gradient in `ppo.shards` shards (see `shards.rs`): shards `1..` go to the
+    /// pool's helpers when there are some, shard 0 is computed here meanwhile, and the
+    /// gradients are added in shard order. `advantages` are the minibatch's, in `chunk` order.
+    pub(crate) async fn sharded_gradient(
+        &mut self,
+        chunk: &[usize],
+        advantages: &[f32],
+    ) -> Result<ShardGradient, TrainError> {
+        let parts = shards::split(chunk.len(), self.config.ppo.shards);
+        let helpers = self.pool.as_ref().map_or(0, |pool| pool.helpers());
+        let params = (helpers > 0 && parts.len() > 1).then(|| shards::parameters(&self.model));
+        let samples = |t: &Trainer, range: &Range<usize>| {
+            ShardSamples::gather(
+                &t.rollout,
+                &t.space.store,
+                &chunk[range.clone()],
+                &advantages[range.clone()],
+                chunk.len(),
+            )
+        };
+        let mut pending = Vec::with_capacity(parts.len().saturating_sub(1));
+        for (k, range) in parts.iter().enumerate().skip(1) {
+            pending.push(match (&self.pool, &params) {
+                (Some(pool), Some(params)) => {
+                    let request = shards::encode_request(params, &samples(self, range));
+                    Ok(pool.compute((k - 1) % helpers, request))
+                }
+                _ => Err(range.clone()),
+            });
+        }
+        let mut total = self.local_shard(&chunk[parts[0].clone()], samples(self, &parts[0]))?;
+        let count = shards::parameter_count(&self.model);
+        for shard in pending {
+            let g = match shard {
+                Ok(future) => {
+                    ShardGradient::decode(&future.await.map_err(TrainError::Device)?, count)?
+                }
+                Err(range) => self.local_shard(&chunk[range.clone()], samples(self, &range))?,
+            };
+            total.add(g)?;
+        }
+        Ok(total)
+    }
+
+    /// The gradient of the shard of rollout samples `indices` (`s`: their loss rows), here.
+    pub(crate) fn local_shard(
+        &mut self,
+        indices: &[usize],
+        s: ShardSamples,
+    ) -> Result<ShardGradient, TrainError> {
+        let input = {
+            let batch = self.rollout.gather(indices, &mut self.gathered);
+            self.space
+                .input(&batch, self.policy_config.max_symbols, &self.device)?
+        };
+        shards::shard_gradient(&self.model, &input, &s, &self.config.ppo, &self.device)
     }
 
     /// Runs a curriculum test of the active levels' tasks, records it and applies the

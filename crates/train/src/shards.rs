@@ -1,0 +1,663 @@
+//! Data-parallel minibatches (`ppo.shards`): each PPO minibatch is split into `S` shards, each
+//! shard's share of the loss ([`ppo_loss_share`]: its sums over the whole minibatch's sample
+//! count) is differentiated on its own, and the shards' gradients are added in shard order
+//! before the norm clipping and Adam's step. The loss is a sum over samples, so the result is
+//! the minibatch's gradient up to the order of the additions; the order is fixed, so a run's
+//! bytes depend on `S` but not on where the shards are computed.
+//!
+//! Shard 0 is always the trainer's own. The others go to a [`ShardPool`] when one is set —
+//! helper threads natively ([`ThreadPool`], when `threads > 1`), helper Web Workers in the page
+//! (`siams-web`) — and are computed by the trainer in turn otherwise. A helper is a
+//! [`ShardWorker`]: its own copy of the policy, given the current parameters and one shard's
+//! samples in each request (the bytes of [`encode_request`]) and answering with the shard's
+//! gradient (the bytes [`ShardWorker::compute`] returns). Requests carry the formulas in
+//! LTL2Action's prefix form, which re-parses to the same formula (`siams-ltl`'s printing
+//! round-trip property), so a helper builds the trainer's graphs in its own store.
+//!
+//! Sharding runs on the CPU backend (Flex) only: every shard reads its gradient back.
+
+use std::collections::HashMap;
+use std::future::Future;
+use std::pin::Pin;
+
+use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::optim::GradientsParams;
+use burn::tensor::{Device, Tensor, TensorData};
+use siams_ltl::{Formula, Store};
+use siams_policy::{Actions, ActorCritic, PolicyInput};
+use siams_spec::SPEC_DIM;
+
+use crate::batch::{HostBatch, HostObs, TaskSpace};
+use crate::bytes::{Reader, Writer};
+use crate::loss::{PpoInputs, ppo_loss_share};
+use crate::rollout::Rollout;
+use crate::{PpoConfig, TrainConfig, TrainError};
+
+/// The most shards a minibatch may be split into.
+pub const MAX_SHARDS: usize = 64;
+
+/// A shard's computation in flight: the bytes of its [`ShardWorker::compute`] answer, or why
+/// there are none.
+pub type ShardFuture = Pin<Box<dyn Future<Output = Result<Vec<u8>, String>>>>;
+
+/// Helpers that compute shards' gradients elsewhere (threads, Web Workers). `Send`, as the
+/// trainer is; a pool of the page's workers keeps its JavaScript handles outside (the page is
+/// one thread).
+pub trait ShardPool: Send {
+    /// How many helpers there are (shard `k ≥ 1` goes to helper `(k − 1) mod helpers`).
+    fn helpers(&self) -> usize;
+
+    /// Hands `request` (the bytes of [`encode_request`]) to helper `helper`. The work must
+    /// start when this is called, not when the future is first polled: the trainer computes
+    /// its own shard before it awaits the helpers'.
+    fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture;
+}
+
+/// The samples of one shard, on the host, with what its loss needs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct ShardSamples {
+    /// Observation length per sample (bytes for pixels, floats for states).
+    pub obs_len: usize,
+    /// RGB8 frames (pixel observations), else empty.
+    pub pixels: Vec<u8>,
+    /// State rows (state observations), else empty.
+    pub states: Vec<f32>,
+    /// The next symbol's spec vector per sample.
+    pub specs: Vec<[f32; SPEC_DIM]>,
+    /// The next symbol per sample.
+    pub next: Vec<Option<usize>>,
+    /// The shard's distinct formulas in prefix form.
+    pub formulas: Vec<String>,
+    /// Each sample's formula (index into `formulas`).
+    pub formula_of: Vec<usize>,
+    /// Continuous actions' width (0: discrete).
+    pub action_dim: usize,
+    /// Discrete actions, one per sample.
+    pub actions: Vec<u32>,
+    /// Continuous actions, `action_dim` per sample.
+    pub continuous: Vec<f32>,
+    /// The rollout's log-probabilities of the actions.
+    pub old_log_prob: Vec<f32>,
+    /// The rollout's values.
+    pub old_value: Vec<f32>,
+    /// The advantages (normalised over the whole minibatch when configured).
+    pub advantages: Vec<f32>,
+    /// The value targets.
+    pub returns: Vec<f32>,
+    /// The whole minibatch's sample count.
+    pub minibatch: usize,
+}
+
+impl ShardSamples {
+    /// How many samples the shard holds.
+    pub fn len(&self) -> usize {
+        self.formula_of.len()
+    }
+
+    /// The samples `indices` of `rollout` (formulas in `store`), whose advantages are
+    /// `advantages`, as one shard of a minibatch of `minibatch` samples.
+    pub fn gather(
+        rollout: &Rollout,
+        store: &Store,
+        indices: &[usize],
+        advantages: &[f32],
+        minibatch: usize,
+    ) -> ShardSamples {
+        let len = rollout.obs_len;
+        let pick = |v: &[f32]| -> Vec<f32> { indices.iter().map(|&i| v[i]).collect() };
+        let mut s = ShardSamples {
+            obs_len: len,
+            action_dim: rollout.action_dim,
+            old_log_prob: pick(&rollout.log_probs),
+            old_value: pick(&rollout.values),
+            advantages: advantages.to_vec(),
+            returns: pick(&rollout.returns),
+            minibatch,
+            ..ShardSamples::default()
+        };
+        let mut index: HashMap<Formula, usize> = HashMap::new();
+        for &i in indices {
+            let rows = i * len..(i + 1) * len;
+            if rollout.pixels.is_empty() {
+                s.states.extend_from_slice(&rollout.states[rows]);
+            } else {
+                s.pixels.extend_from_slice(&rollout.pixels[rows]);
+            }
+            s.specs.push(rollout.specs[i]);
+            s.next.push(rollout.next[i]);
+            let f = rollout.formulas[i];
+            let texts = &mut s.formulas;
+            s.formula_of.push(*index.entry(f).or_insert_with(|| {
+                texts.push(store.to_prefix(f));
+                texts.len() - 1
+            }));
+            if rollout.action_dim == 0 {
+                s.actions.push(rollout.actions[i]);
+            } else {
+                let d = rollout.action_dim;
+                s.continuous
+                    .extend_from_slice(&rollout.continuous[i * d..(i + 1) * d]);
+            }
+        }
+        s
+    }
+}
+
+/// One shard's gradient and its logged loss terms.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct ShardGradient {
+    /// Per parameter in module order: its gradient's values, or `None` when the loss does not
+    /// reach it.
+    pub grads: Vec<Option<Vec<f32>>>,
+    /// The shard's share of the policy loss, value loss, entropy, approximate KL and clip
+    /// fraction (their sum over the shards is the minibatch's).
+    pub terms: [f32; 5],
+}
+
+impl ShardGradient {
+    /// Adds `other` (a later shard) into `self`.
+    pub fn add(&mut self, other: ShardGradient) -> Result<(), TrainError> {
+        if other.grads.len() != self.grads.len() {
+            return Err(TrainError::Corrupted(format!(
+                "a shard's gradient has {} parameters, the policy {}",
+                other.grads.len(),
+                self.grads.len()
+            )));
+        }
+        for (mine, theirs) in self.grads.iter_mut().zip(other.grads) {
+            match (mine.as_mut(), theirs) {
+                (_, None) => {}
+                (None, Some(g)) => *mine = Some(g),
+                (Some(m), Some(g)) if m.len() == g.len() => {
+                    for (a, b) in m.iter_mut().zip(g) {
+                        *a += b;
+                    }
+                }
+                (Some(m), Some(g)) => {
+                    return Err(TrainError::Corrupted(format!(
+                        "a shard's gradient has {} values where the parameter has {}",
+                        g.len(),
+                        m.len()
+                    )));
+                }
+            }
+        }
+        for (a, b) in self.terms.iter_mut().zip(other.terms) {
+            *a += b;
+        }
+        Ok(())
+    }
+
+    /// The gradients as burn's, for clipping and Adam (on `device`, without autodiff).
+    pub fn into_params(self, model: &ActorCritic, device: &Device) -> GradientsParams {
+        struct Register<'a> {
+            grads: std::vec::IntoIter<Option<Vec<f32>>>,
+            out: GradientsParams,
+            device: &'a Device,
+        }
+        impl ModuleVisitor for Register<'_> {
+            fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+                if let Some(Some(values)) = self.grads.next() {
+                    let data = TensorData::new(values, param.lazy_shape());
+                    self.out
+                        .register::<D>(param.id, Tensor::from_data(data, self.device));
+                }
+            }
+        }
+        let mut register = Register {
+            grads: self.grads.into_iter(),
+            out: GradientsParams::new(),
+            device,
+        };
+        model.visit(&mut register);
+        register.out
+    }
+
+    /// The answer's bytes.
+    fn encode(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        w.count(self.grads.len());
+        for g in &self.grads {
+            match g {
+                None => w.u64(u64::MAX),
+                Some(values) => {
+                    w.count(values.len());
+                    w.floats(values);
+                }
+            }
+        }
+        w.floats(&self.terms);
+        w.0
+    }
+
+    /// Reads [`ShardGradient::encode`]'s bytes for a policy of `params` parameters.
+    pub fn decode(bytes: &[u8], params: usize) -> Result<ShardGradient, TrainError> {
+        let mut r = Reader::new(bytes, "a shard's gradient");
+        let count = r.count(params)?;
+        let mut grads = Vec::with_capacity(count);
+        for _ in 0..count {
+            let n = r.u64()?;
+            grads.push(if n == u64::MAX {
+                None
+            } else {
+                let n = usize::try_from(n).unwrap_or(usize::MAX);
+                Some(r.floats(n)?)
+            });
+        }
+        let t = r.floats(5)?;
+        r.finish()?;
+        Ok(ShardGradient {
+            grads,
+            terms: [t[0], t[1], t[2], t[3], t[4]],
+        })
+    }
+}
+
+/// Every parameter of `model` in module order, flattened.
+pub(crate) fn parameters(model: &ActorCritic) -> Vec<Vec<f32>> {
+    struct Collect(Vec<Vec<f32>>);
+    impl ModuleVisitor for Collect {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let values = param
+                .val()
+                .into_data()
+                .try_into_vec::<f32>()
+                .unwrap_or_default();
+            self.0.push(values);
+        }
+    }
+    let mut collect = Collect(Vec::new());
+    model.visit(&mut collect);
+    collect.0
+}
+
+/// How many parameters (tensors) `model` has.
+pub(crate) fn parameter_count(model: &ActorCritic) -> usize {
+    struct Count(usize);
+    impl ModuleVisitor for Count {
+        fn visit_float<const D: usize>(&mut self, _: &Param<Tensor<D>>) {
+            self.0 += 1;
+        }
+    }
+    let mut count = Count(0);
+    model.visit(&mut count);
+    count.0
+}
+
+/// A request's bytes: the parameters (from [`parameters`]) and the shard's samples.
+pub(crate) fn encode_request(params: &[Vec<f32>], s: &ShardSamples) -> Vec<u8> {
+    let mut w = Writer::default();
+    w.count(params.len());
+    for p in params {
+        w.count(p.len());
+        w.floats(p);
+    }
+    let n = s.len();
+    w.count(n);
+    w.count(s.minibatch);
+    w.count(s.obs_len);
+    w.u64(u64::from(!s.pixels.is_empty()));
+    if s.pixels.is_empty() {
+        w.floats(&s.states);
+    } else {
+        w.0.extend_from_slice(&s.pixels);
+    }
+    w.floats(s.specs.as_flattened());
+    for next in &s.next {
+        w.u64(next.map_or(u64::MAX, |i| i as u64));
+    }
+    w.count(s.formulas.len());
+    for text in &s.formulas {
+        w.count(text.len());
+        w.0.extend_from_slice(text.as_bytes());
+    }
+    for &f in &s.formula_of {
+        w.count(f);
+    }
+    w.count(s.action_dim);
+    if s.action_dim == 0 {
+        for &a in &s.actions {
+            w.u64(u64::from(a));
+        }
+    } else {
+        w.floats(&s.continuous);
+    }
+    for rows in [&s.old_log_prob, &s.old_value, &s.advantages, &s.returns] {
+        w.floats(rows);
+    }
+    w.0
+}
+
+/// Reads [`encode_request`]'s bytes (`params` parameters expected, each at most its size in
+/// `sizes`).
+fn decode_request(
+    bytes: &[u8],
+    sizes: &[usize],
+) -> Result<(Vec<Vec<f32>>, ShardSamples), TrainError> {
+    let mut r = Reader::new(bytes, "a shard's request");
+    let count = r.count(sizes.len())?;
+    if count != sizes.len() {
+        return Err(TrainError::Mismatch(format!(
+            "a shard's request has {count} parameters, the policy {}",
+            sizes.len()
+        )));
+    }
+    let mut params = Vec::with_capacity(count);
+    for &size in sizes {
+        let n = r.count(size)?;
+        if n != size {
+            return Err(TrainError::Mismatch(format!(
+                "a shard's request gives a parameter {n} values where the policy has {size}"
+            )));
+        }
+        params.push(r.floats(n)?);
+    }
+    let n = r.count(crate::MAX_BATCH)?;
+    let minibatch = r.count(crate::MAX_BATCH)?;
+    let obs_len = r.count(1 << 24)?;
+    let pixels = r.u64()? != 0;
+    let values = n
+        .checked_mul(obs_len)
+        .ok_or_else(|| TrainError::Corrupted("a shard's request is too large".to_owned()))?;
+    let mut s = ShardSamples {
+        obs_len,
+        minibatch,
+        ..ShardSamples::default()
+    };
+    if pixels {
+        s.pixels = r.take(values)?.to_vec();
+    } else {
+        s.states = r.floats(values)?;
+    }
+    s.specs = r
+        .floats(n * SPEC_DIM)?
+        .chunks_exact(SPEC_DIM)
+        .map(|c| std::array::from_fn(|i| c[i]))
+        .collect();
+    for _ in 0..n {
+        let v = r.u64()?;
+        s.next
+            .push((v != u64::MAX).then(|| usize::try_from(v).unwrap_or(usize::MAX)));
+    }
+    let distinct = r.count(n)?;
+    for _ in 0..distinct {
+        let len = r.count(1 << 20)?;
+        let text = std::str::from_utf8(r.take(len)?)
+            .map_err(|_| TrainError::Corrupted("a shard's formula is not UTF-8".to_owned()))?;
+        s.formulas.push(text.to_owned());
+    }
+    for _ in 0..n {
+        let f = r.count(distinct.saturating_sub(1))?;
+        s.formula_of.push(f);
+    }
+    s.action_dim = r.count(1 << 16)?;
+    if s.action_dim == 0 {
+        for _ in 0..n {
+            s.actions.push(u32::try_from(r.u64()?).unwrap_or(u32::MAX));
+        }
+    } else {
+        s.continuous = r.floats(n * s.action_dim)?;
+    }
+    s.old_log_prob = r.floats(n)?;
+    s.old_value = r.floats(n)?;
+    s.advantages = r.floats(n)?;
+    s.returns = r.floats(n)?;
+    r.finish()?;
+    Ok((params, s))
+}
+
+/// The gradient of one shard's share of the loss: `input` holds the shard's samples, `s`
+/// their actions and loss rows.
+pub(crate) fn shard_gradient(
+    model: &ActorCritic,
+    input: &PolicyInput,
+    s: &ShardSamples,
+    ppo: &PpoConfig,
+    device: &Device,
+) -> Result<ShardGradient, TrainError> {
+    let actions = if s.action_dim == 0 {
+        Actions::discrete(&s.actions, device)
+    } else {
+        Actions::continuous(&s.continuous, s.action_dim, device)?
+    };
+    let vector = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), device);
+    let out = model.forward(input)?;
+    let terms = ppo_loss_share(
+        PpoInputs {
+            new_log_prob: out.dist.log_prob(&actions)?,
+            entropy: out.dist.entropy(),
+            value: out.value,
+            old_log_prob: vector(&s.old_log_prob),
+            old_value: vector(&s.old_value),
+            advantages: vector(&s.advantages),
+            returns: vector(&s.returns),
+        },
+        ppo,
+        s.minibatch,
+    );
+    let grads = GradientsParams::from_grads(terms.loss.backward(), model);
+    struct Read<'a>(&'a GradientsParams, Vec<Option<Vec<f32>>>);
+    impl ModuleVisitor for Read<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let g = self.0.get::<D>(param.id);
+            self.1
+                .push(g.map(|g| g.into_data().try_into_vec::<f32>().unwrap_or_default()));
+        }
+    }
+    let mut read = Read(&grads, Vec::new());
+    model.visit(&mut read);
+    let scalar = |t: Tensor<1>| {
+        t.into_data()
+            .try_into_vec::<f32>()
+            .ok()
+            .and_then(|v| v.first().copied())
+            .unwrap_or(f32::NAN)
+    };
+    Ok(ShardGradient {
+        grads: read.1,
+        terms: [
+            scalar(terms.policy_loss),
+            scalar(terms.value_loss),
+            scalar(terms.entropy),
+            scalar(terms.approx_kl),
+            scalar(terms.clip_frac),
+        ],
+    })
+}
+
+/// A helper's side: its own policy and formula store, computing the shards it is sent.
+pub struct ShardWorker {
+    config: TrainConfig,
+    model: Option<ActorCritic>,
+    sizes: Vec<usize>,
+    space: TaskSpace,
+    parsed: HashMap<String, Formula>,
+    device: Device,
+}
+
+impl ShardWorker {
+    /// A helper for the run `config` (the trainer's resolved config), on the CPU backend.
+    pub fn new(config: &TrainConfig) -> Result<ShardWorker, TrainError> {
+        config.validate()?;
+        let config = config.clone().resolved();
+        let device = Device::flex().autodiff();
+        let model = config.policy_config()?.init(&device)?;
+        let sizes = parameters(&model).iter().map(Vec::len).collect();
+        Ok(ShardWorker {
+            space: TaskSpace::new(&config)?,
+            config,
+            model: Some(model),
+            sizes,
+            parsed: HashMap::new(),
+            device,
+        })
+    }
+
+    /// Computes the shard `request` (the bytes of [`encode_request`]) holds, with the
+    /// parameters it carries; returns the answer's bytes (a [`ShardGradient`]).
+    pub fn compute(&mut self, request: &[u8]) -> Result<Vec<u8>, TrainError> {
+        let (params, s) = decode_request(request, &self.sizes)?;
+        let model = self
+            .model
+            .take()
+            .ok_or_else(|| TrainError::Device("a helper lost its policy".to_owned()))?;
+        let model = model.map(&mut Load(params.into_iter(), self.device.clone()));
+        let result = self.gradient(&model, &s);
+        self.model = Some(model);
+        result.map(|g| g.encode())
+    }
+
+    fn gradient(
+        &mut self,
+        model: &ActorCritic,
+        s: &ShardSamples,
+    ) -> Result<ShardGradient, TrainError> {
+        let mut distinct = Vec::with_capacity(s.formulas.len());
+        for text in &s.formulas {
+            let f = match self.parsed.get(text) {
+                Some(&f) => f,
+                None => {
+                    let f = self.space.store.parse_prefix(text).map_err(|e| {
+                        TrainError::Formula(format!("a shard's formula `{text}`: {e}"))
+                    })?;
+                    self.parsed.insert(text.clone(), f);
+                    f
+                }
+            };
+            distinct.push(f);
+        }
+        let formulas: Vec<Formula> = s.formula_of.iter().map(|&i| distinct[i]).collect();
+        let batch = HostBatch {
+            obs: if s.pixels.is_empty() {
+                HostObs::State(&s.states, s.obs_len)
+            } else {
+                HostObs::Pixels(&s.pixels)
+            },
+            specs: &s.specs,
+            next: &s.next,
+            formulas: &formulas,
+        };
+        let max_symbols = self.config.policy_config()?.max_symbols;
+        let input = self.space.input(&batch, max_symbols, &self.device)?;
+        shard_gradient(model, &input, s, &self.config.ppo, &self.device)
+    }
+}
+
+/// Replaces each parameter, in module order, by the values given, keeping its id.
+struct Load(std::vec::IntoIter<Vec<f32>>, Device);
+
+impl ModuleMapper for Load {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, tensor, mapper) = param.consume();
+        let shape = tensor.shape();
+        let values = self.0.next().unwrap_or_default();
+        let value = Tensor::from_data(TensorData::new(values, shape), &self.1).require_grad();
+        Param::from_mapped_value(id, value, mapper)
+    }
+}
+
+/// `len` samples split into at most `shards` contiguous, non-empty parts whose sizes differ by
+/// at most one (the first ones larger).
+pub(crate) fn split(len: usize, shards: usize) -> Vec<std::ops::Range<usize>> {
+    let parts = shards.clamp(1, len.max(1));
+    let (base, extra) = (len / parts, len % parts);
+    let mut start = 0;
+    (0..parts)
+        .map(|k| {
+            let end = start + base + usize::from(k < extra);
+            let range = start..end;
+            start = end;
+            range
+        })
+        .filter(|r| !r.is_empty())
+        .collect()
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+pub use threads::ThreadPool;
+
+/// The native pool: one thread per helper, each with its own [`ShardWorker`].
+#[cfg(not(target_arch = "wasm32"))]
+mod threads {
+    use std::panic::{self, AssertUnwindSafe};
+    use std::sync::mpsc::{Sender, channel};
+    use std::sync::{Arc, Mutex};
+    use std::task::{Poll, Waker};
+    use std::thread;
+
+    use super::{ShardFuture, ShardPool, ShardWorker};
+    use crate::{TrainConfig, TrainError};
+
+    /// A helper's answer (see [`ShardFuture`]).
+    type Answer = Result<Vec<u8>, String>;
+
+    /// An answer slot shared by a helper thread and the future awaiting it: the answer once
+    /// there is one, and the waker of the future waiting for it.
+    #[derive(Default)]
+    struct Slot(Mutex<(Option<Answer>, Option<Waker>)>);
+
+    type Job = (Vec<u8>, Arc<Slot>);
+
+    /// Helper threads computing shards (see the module docs).
+    pub struct ThreadPool {
+        senders: Vec<Sender<Job>>,
+    }
+
+    impl ThreadPool {
+        /// `helpers` threads for the run `config`.
+        pub fn new(config: &TrainConfig, helpers: usize) -> Result<ThreadPool, TrainError> {
+            let mut senders = Vec::with_capacity(helpers);
+            for k in 0..helpers {
+                let mut worker = ShardWorker::new(config)?;
+                let (send, receive) = channel::<Job>();
+                thread::Builder::new()
+                    .name(format!("siams-shard-{}", k + 1))
+                    .spawn(move || {
+                        for (request, slot) in receive {
+                            // A panic is an answer too, so the trainer never waits forever.
+                            let answer = panic::catch_unwind(AssertUnwindSafe(|| {
+                                worker.compute(&request).map_err(|e| e.to_string())
+                            }))
+                            .unwrap_or_else(|_| Err(format!("shard helper {} panicked", k + 1)));
+                            let mut guard = slot.0.lock().unwrap_or_else(|e| e.into_inner());
+                            guard.0 = Some(answer);
+                            if let Some(waker) = guard.1.take() {
+                                waker.wake();
+                            }
+                        }
+                    })
+                    .map_err(|e| TrainError::Device(format!("no helper thread: {e}")))?;
+                senders.push(send);
+            }
+            Ok(ThreadPool { senders })
+        }
+    }
+
+    impl ShardPool for ThreadPool {
+        fn helpers(&self) -> usize {
+            self.senders.len()
+        }
+
+        fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture {
+            let slot = Arc::new(Slot::default());
+            let sent = self
+                .senders
+                .get(helper)
+                .map(|s| s.send((request, slot.clone())).is_ok())
+                .unwrap_or(false);
+            Box::pin(std::future::poll_fn(move |cx| {
+                if !sent {
+                    return Poll::Ready(Err(format!("shard helper {helper} has stopped")));
+                }
+                let mut guard = slot.0.lock().unwrap_or_else(|e| e.into_inner());
+                match guard.0.take() {
+                    Some(answer) => Poll::Ready(answer),
+                    None => {
+                        guard.1 = Some(cx.waker().clone());
+                        Poll::Pending
+                    }
+                }
+            }))
+        }
+    }
+}
