@@ -58,9 +58,9 @@ pub struct PpoConfig {
     /// Normalise advantages per minibatch (off: LTL2Action does not; CleanRL does).
     pub normalize_advantages: bool,
     /// Shards each minibatch's gradient is computed in (1): with `S > 1` the shards' gradients
-    /// are added in shard order (`shards.rs`), computed in parallel by helpers where there are
-    /// some — helper threads natively when `threads > 1`, the page's helper workers — and in
-    /// turn otherwise, so a run's bytes depend on `S` and not on the helpers. CPU backend only.
+    /// are added in shard order (`shards.rs`), computed in parallel by helpers where a pool of
+    /// them is set (`Trainer::set_shard_pool`) and in turn otherwise, so a run's bytes depend
+    /// on `S` and not on the helpers. CPU backend only.
     pub shards: usize,
 }
 

@@ -5,9 +5,11 @@
 //! the minibatch's gradient up to the order of the additions; the order is fixed, so a run's
 //! bytes depend on `S` but not on where the shards are computed.
 //!
-//! Shard 0 is always the trainer's own. The others go to a [`ShardPool`] when one is set —
-//! helper threads natively ([`ThreadPool`], when `threads > 1`), helper Web Workers in the page
-//! (`siams-web`) — and are computed by the trainer in turn otherwise. A helper is a
+//! Shard 0 is always the trainer's own. The others go to a [`ShardPool`] when one is set
+//! ([`Trainer::set_shard_pool`](crate::Trainer::set_shard_pool): helpers in other wasm
+//! instances, such as Web Workers, each with its own memory) and are computed by the trainer in
+//! turn otherwise. Natively they are computed in turn: threads of one process would wait on
+//! burn's autodiff, which holds one process-wide lock through each backward pass. A helper is a
 //! [`ShardWorker`]: its own copy of the policy, given the current parameters and one shard's
 //! samples in each request (the bytes of [`encode_request`]) and answering with the shard's
 //! gradient (the bytes [`ShardWorker::compute`] returns). Requests carry the formulas in
@@ -573,11 +575,15 @@ pub(crate) fn split(len: usize, shards: usize) -> Vec<std::ops::Range<usize>> {
         .collect()
 }
 
-#[cfg(not(target_arch = "wasm32"))]
-pub use threads::ThreadPool;
+#[cfg(test)]
+pub(crate) use threads::ThreadPool;
 
-/// The native pool: one thread per helper, each with its own [`ShardWorker`].
-#[cfg(not(target_arch = "wasm32"))]
+/// A pool of helper threads, each with its own [`ShardWorker`], for the tests: they show that
+/// helpers sent bytes compute what the trainer computes. It is not used for training: burn
+/// 0.22.1's autodiff keeps one process-wide lock through each backward pass, so graphs in
+/// threads of one process do not differentiate in parallel (measured on `state`, 2 cores:
+/// 3.4–3.8 s with a helper thread against 2.8–3.5 s without).
+#[cfg(test)]
 mod threads {
     use std::panic::{self, AssertUnwindSafe};
     use std::sync::mpsc::{Sender, channel};

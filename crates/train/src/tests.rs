@@ -535,15 +535,13 @@ fn a_diverging_run_stops_with_an_error_naming_what_diverged() {
     assert!(!what.is_empty());
 }
 
-/// A state run whose minibatches are computed in `shards` shards with `threads` threads (so
-/// `min(threads, shards) − 1` helper threads).
-fn sharded(shards: usize, threads: usize) -> TrainConfig {
+/// A state run whose minibatches are computed in `shards` shards.
+fn sharded(shards: usize) -> TrainConfig {
     let mut c = tiny(Method::Siams);
     c.ppo.envs = 4;
     c.ppo.minibatch_size = 16;
     c.ppo.shards = shards;
     c.ppo.normalize_advantages = true;
-    c.threads = threads;
     c.test.every_updates = 0;
     c
 }
@@ -562,10 +560,13 @@ fn parameter_bits(trainer: &Trainer) -> Vec<u32> {
 /// in turn: where shards are computed does not change a run.
 #[test]
 fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
-    let mut alone = Trainer::new(sharded(3, 1)).unwrap();
-    let mut helped = Trainer::new(sharded(3, 3)).unwrap();
-    assert!(alone.pool.is_none());
-    assert_eq!(helped.pool.as_ref().map(|p| p.helpers()), Some(2));
+    // Both from one checkpoint: a policy's initial weights come from the device's seeded
+    // generator, which tests running beside this one draw from too.
+    let start = Trainer::new(sharded(3)).unwrap().checkpoint_blocking().unwrap();
+    let mut alone = Trainer::from_checkpoint(&start).unwrap();
+    let mut helped = Trainer::from_checkpoint(&start).unwrap();
+    let pool = crate::shards::ThreadPool::new(helped.config(), 2).unwrap();
+    helped.set_shard_pool(Box::new(pool));
     for _ in 0..3 {
         let (a, b) = (
             alone.step_blocking().unwrap(),
@@ -581,7 +582,7 @@ fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
 /// The shards' gradients add up to the minibatch's, and their loss terms to its terms.
 #[test]
 fn sharded_gradients_add_up_to_the_minibatch_gradient() {
-    let mut t = Trainer::new(sharded(1, 1)).unwrap();
+    let mut t = Trainer::new(sharded(1)).unwrap();
     block_on(t.collect()).unwrap();
     let chunk: Vec<usize> = (0..16).map(|i| (i * 5) % 32).collect();
     let advantages: Vec<f32> = chunk.iter().map(|&i| t.rollout.advantages[i]).collect();
@@ -619,7 +620,7 @@ fn sharded_gradients_add_up_to_the_minibatch_gradient() {
 /// an error, and still computes the next good one.
 #[test]
 fn a_helper_refuses_bad_requests_and_goes_on() {
-    let config = sharded(2, 1);
+    let config = sharded(2);
     let mut t = Trainer::new(config.clone()).unwrap();
     block_on(t.collect()).unwrap();
     let chunk: Vec<usize> = (0..8).collect();

@@ -204,28 +204,15 @@ impl ModuleMapper for NumberParams {
     }
 }
 
-/// The helpers of a run with `ppo.shards > 1` (natively, `threads − 1` helper threads, at most
-/// one per shard after the first); fails when sharding is asked of a backend other than the CPU.
-fn shard_pool(
-    config: &TrainConfig,
-    device: &Device,
-) -> Result<Option<Box<dyn ShardPool>>, TrainError> {
-    let shards = config.ppo.shards;
-    if shards <= 1 {
-        return Ok(None);
-    }
-    if *device != Device::flex() {
+/// Fails when sharding (`ppo.shards > 1`) is asked of a backend other than the CPU.
+fn check_shards(config: &TrainConfig, device: &Device) -> Result<(), TrainError> {
+    if config.ppo.shards > 1 && *device != Device::flex() {
         return Err(TrainError::config(
             "ppo.shards",
             "more than one shard needs the CPU backend",
         ));
     }
-    #[cfg(not(target_arch = "wasm32"))]
-    if config.threads > 1 {
-        let helpers = config.threads.min(shards) - 1;
-        return Ok(Some(Box::new(shards::ThreadPool::new(config, helpers)?)));
-    }
-    Ok(None)
+    Ok(())
 }
 
 /// PPO with a curriculum over one [`VecEnv`], stepped one update at a time.
@@ -301,7 +288,7 @@ impl Trainer {
         let obs_len = probe.observation_space().len();
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
         let envs = build_envs(&config, &curriculum, &mut rng, env_seed)?;
-        let pool = shard_pool(&config, &infer_device)?;
+        check_shards(&config, &infer_device)?;
         Ok(Trainer {
             config,
             policy_config,
@@ -322,7 +309,7 @@ impl Trainer {
             envs_fresh_at: None,
             rollout: Rollout::default(),
             gathered: Gathered::default(),
-            pool,
+            pool: None,
         })
     }
 
