@@ -562,7 +562,10 @@ fn parameter_bits(trainer: &Trainer) -> Vec<u32> {
 fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
     // Both from one checkpoint: a policy's initial weights come from the device's seeded
     // generator, which tests running beside this one draw from too.
-    let start = Trainer::new(sharded(3)).unwrap().checkpoint_blocking().unwrap();
+    let start = Trainer::new(sharded(3))
+        .unwrap()
+        .checkpoint_blocking()
+        .unwrap();
     let mut alone = Trainer::from_checkpoint(&start).unwrap();
     let mut helped = Trainer::from_checkpoint(&start).unwrap();
     let pool = crate::shards::ThreadPool::new(helped.config(), 2).unwrap();
