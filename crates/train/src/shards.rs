@@ -11,7 +11,7 @@
 //! turn otherwise. Natively they are computed in turn: threads of one process would wait on
 //! burn's autodiff, which holds one process-wide lock through each backward pass. A helper is a
 //! [`ShardWorker`]: its own copy of the policy, given the current parameters and one shard's
-//! samples in each request (the bytes of [`encode_request`]) and answering with the shard's
+//! samples in each request (the bytes of `encode_request`) and answering with the shard's
 //! gradient (the bytes [`ShardWorker::compute`] returns). Requests carry the formulas in
 //! LTL2Action's prefix form, which re-parses to the same formula (`siams-ltl`'s printing
 //! round-trip property), so a helper builds the trainer's graphs in its own store.
@@ -49,7 +49,7 @@ pub trait ShardPool: Send {
     /// How many helpers there are (shard `k ≥ 1` goes to helper `(k − 1) mod helpers`).
     fn helpers(&self) -> usize;
 
-    /// Hands `request` (the bytes of [`encode_request`]) to helper `helper`. The work must
+    /// Hands `request` (the bytes of `encode_request`) to helper `helper`. The work must
     /// start when this is called, not when the future is first polled: the trainer computes
     /// its own shard before it awaits the helpers'.
     fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture;
@@ -330,7 +330,7 @@ pub(crate) fn encode_request(params: &[Vec<f32>], s: &ShardSamples) -> Vec<u8> {
     w.0
 }
 
-/// Reads [`encode_request`]'s bytes (`params` parameters expected, each at most its size in
+/// Reads `encode_request`'s bytes (`params` parameters expected, each at most its size in
 /// `sizes`).
 fn decode_request(
     bytes: &[u8],
@@ -495,8 +495,8 @@ impl ShardWorker {
         })
     }
 
-    /// Computes the shard `request` (the bytes of [`encode_request`]) holds, with the
-    /// parameters it carries; returns the answer's bytes (a [`ShardGradient`]).
+    /// Computes the shard `request` (the bytes of `encode_request`) holds, with the
+    /// parameters it carries; returns the answer's bytes (a `ShardGradient`).
     pub fn compute(&mut self, request: &[u8]) -> Result<Vec<u8>, TrainError> {
         let (params, s) = decode_request(request, &self.sizes)?;
         let model = self
