@@ -1,18 +1,26 @@
 // The training worker: runs the wasm `Training` API (crates/web/src/worker.rs) off the page's
 // main thread, so training never blocks drawing or dragging.
 //
-// Messages in:  {type: 'create', config, backend, run?} (run: start training once created)
-//               | {type: 'resume', bytes, backend}
+// Messages in:  {type: 'create', config, backend, run?, maxHelpers?} (run: start training once
+//               created) | {type: 'resume', bytes, backend, maxHelpers?}
 //               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
 // Messages out: {type: 'ready', info, heatmap} | {type: 'running'} | {type: 'paused', info}
+//               | {type: 'helpers', count, reason?} (the run's helper workers, and why none)
 //               | {type: 'update', metrics, done, info, newTests} (the heatmap's new columns)
 //               | {type: 'policy', bytes}
 //               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
 //
 // The page builds with stable file names (Trunk.toml: filehash = false), so the worker imports
 // the same wasm module as the page.
+//
+// A CPU run whose config has `ppo.shards` S > 1 gets S − 1 helper workers (web/shard-worker.js,
+// at most `maxHelpers`): the trainer hands them each minibatch's shards 1.. and adds their
+// gradients in order, so the run's numbers are those it would have without them.
 
 import init, { Training, memory_bytes as memoryBytes } from '../siams-web.js';
+
+/** The most helper workers a run gets unless the message says otherwise. */
+const MAX_HELPERS = 15;
 
 /** Every this many updates (and after every test) the world view gets the latest policy… */
 const POLICY_EVERY = 5;
@@ -65,14 +73,91 @@ async function save() {
   if (bytes) post({ type: 'checkpoint', bytes }, [bytes.buffer]);
 }
 
+/** The current run's helper workers: `{worker, pending: Map(id → {resolve, reject})}`. */
+let helpers = [];
+let nextRequest = 0;
+
+function stopHelpers(reason = 'the run was replaced') {
+  for (const helper of helpers) {
+    helper.worker.terminate();
+    for (const { reject } of helper.pending.values()) reject(new Error(reason));
+  }
+  helpers = [];
+}
+
+/** A helper worker for the run `config` (JSON); resolves once it has built its policy. */
+function startHelper(config) {
+  const worker = new Worker(new URL('./shard-worker.js', import.meta.url), { type: 'module' });
+  const helper = { worker, pending: new Map() };
+  const failAll = (message) => {
+    for (const { reject } of helper.pending.values()) reject(new Error(message));
+    helper.pending.clear();
+  };
+  const ready = new Promise((resolve, reject) => {
+    worker.onmessage = ({ data }) => {
+      const waiting = helper.pending.get(data.id);
+      switch (data.type) {
+        case 'ready': return resolve(helper);
+        case 'error': reject(new Error(data.message)); return failAll(data.message);
+        case 'done': helper.pending.delete(data.id); return waiting?.resolve(data.bytes);
+        case 'failed': helper.pending.delete(data.id); return waiting?.reject(new Error(data.message));
+        case 'panic':
+          post({ type: 'panic', message: data.message });
+          return failAll(`a helper worker panicked: ${data.message}`);
+        default: return undefined;
+      }
+    };
+    worker.onerror = (event) => {
+      const message = `a helper worker failed: ${event.message ?? 'unknown error'}`;
+      reject(new Error(message));
+      failAll(message);
+    };
+  });
+  worker.postMessage({ type: 'config', config });
+  return ready;
+}
+
+/** Posts a shard's request to helper `k`; resolves with its answer's bytes. */
+function computeOn(k, bytes) {
+  const helper = helpers[k];
+  if (!helper) return Promise.reject(new Error(`there is no helper worker ${k}`));
+  return new Promise((resolve, reject) => {
+    const id = nextRequest++;
+    helper.pending.set(id, { resolve, reject });
+    helper.worker.postMessage({ type: 'compute', id, bytes }, [bytes.buffer]);
+  });
+}
+
+/** Starts the helper workers the run `info` asks for (none on WebGPU); says how many. */
+async function attachHelpers(info, maxHelpers) {
+  stopHelpers();
+  const wanted = info.backend.kind === 'cpu' ? Math.min((info.config.ppo.shards ?? 1) - 1, maxHelpers) : 0;
+  if (wanted <= 0) return post({ type: 'helpers', count: 0 });
+  const config = JSON.stringify(info.config);
+  try {
+    helpers = await Promise.all(Array.from({ length: wanted }, () => startHelper(config)));
+  } catch (e) {
+    stopHelpers();
+    // The shards are then computed here in turn: the same numbers, more slowly.
+    return post({ type: 'helpers', count: 0, reason: String(e?.message ?? e) });
+  }
+  const attached = training.set_helpers(wanted, computeOn);
+  if (!attached.ok) {
+    stopHelpers();
+    return post({ type: 'helpers', count: 0, reason: attached.error.message });
+  }
+  return post({ type: 'helpers', count: wanted });
+}
+
 /** Takes a `{ok, training, info, heatmap}` result as the worker's run. */
-async function adopt(result) {
+async function adopt(result, maxHelpers = MAX_HELPERS) {
   if (!result.ok) {
     fail(result.error.message);
     return;
   }
   if (training) training.free();
   training = result.training;
+  await attachHelpers(result.info, maxHelpers);
   post({ type: 'ready', info: result.info, heatmap: result.heatmap });
   await sendPolicy();
 }
@@ -148,13 +233,13 @@ async function handle(message) {
   switch (message.type) {
     case 'create': {
       const [backend, reason] = await chooseBackend(message.backend);
-      await adopt(await Training.create(JSON.stringify(message.config), backend, reason));
+      await adopt(await Training.create(JSON.stringify(message.config), backend, reason), message.maxHelpers);
       if (message.run && training) start();
       return undefined;
     }
     case 'resume': {
       const [backend, reason] = await chooseBackend(message.backend);
-      return adopt(await Training.resume(message.bytes, backend, reason));
+      return adopt(await Training.resume(message.bytes, backend, reason), message.maxHelpers);
     }
     case 'run':
       if (!training) return fail('there is no run to start');

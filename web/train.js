@@ -19,11 +19,29 @@ const NUMBERS = {
   'train-lr': [['ppo', 'lr'], false],
   'train-epochs': [['ppo', 'epochs'], true],
   'train-minibatch': [['ppo', 'minibatch_size'], true],
+  'train-workers': [['ppo', 'shards'], true],
   'train-entropy': [['ppo', 'entropy_coef'], false],
   'train-test-every': [['test', 'every_updates'], true],
   'train-test-episodes': [['test', 'episodes_per_task'], true],
   'train-total': [['total_steps'], true],
 };
+
+/**
+ * The CPU workers a pixel run gets unless the form says otherwise: one per core (the training
+ * worker and its helpers, web/shard-worker.js), at most four. Each minibatch is split into as
+ * many shards (`ppo.shards`). A `state` run gets one: its small products cost nearly as much
+ * for half a minibatch as for a whole one, so a helper gained nothing there (measured:
+ * docs/results/bench/page-workers-2026-12-21).
+ */
+const PIXEL_WORKERS = Math.max(1, Math.min(navigator.hardwareConcurrency || 1, 4));
+
+/** The workers field's default for the chosen observation; its value follows while untouched. */
+function followWorkersDefault() {
+  const field = $('train-workers');
+  const untouched = field.value === field.defaultValue;
+  field.defaultValue = String($('train-obs').value === 'pixels' ? PIXEL_WORKERS : 1);
+  if (untouched) field.value = field.defaultValue;
+}
 
 /** The charts are drawn at most this often (ms). */
 const CHART_INTERVAL_MS = 250;
@@ -84,6 +102,8 @@ export function startTraining() {
   let lastMetrics = null; // the latest update's UpdateMetrics
   let pendingSave = false;
   let loading = false; // a checkpoint file is being read by a worker of its own
+  let helpers = { count: 0, reason: null }; // the run's helper workers (train-worker.js)
+  let maxHelpers; // for the browser tests: at most this many helpers (unset: the worker's limit)
 
   function showError(message) {
     const box = $('train-error');
@@ -119,11 +139,13 @@ export function startTraining() {
     $('train-test-success').textContent = test === null ? '–' : test.toFixed(3);
     $('train-sps').textContent = last ? Math.round(last.sps).toLocaleString('en') : '–';
     if (info) {
-      $('train-backend-label').textContent = info.backend.label;
+      const workers = helpers.count + 1;
+      $('train-backend-label').textContent = info.backend.kind === 'cpu' && info.config.ppo.shards > 1
+        ? `${info.backend.label} · ${workers} worker${workers === 1 ? '' : 's'}, ${info.config.ppo.shards} shards`
+        : info.backend.label;
       $('train-backend-label').dataset.kind = info.backend.kind;
-      $('train-backend-reason').textContent = info.backend.fallback_reason
-        ? `(${info.backend.fallback_reason})`
-        : '';
+      const reasons = [info.backend.fallback_reason, helpers.reason && `no helper workers: ${helpers.reason}`];
+      $('train-backend-reason').textContent = reasons.filter(Boolean).map((r) => `(${r})`).join(' ');
     }
     const m = lastMetrics;
     $('train-losses').textContent = m
@@ -212,6 +234,9 @@ export function startTraining() {
         heatmap = m.heatmap;
         setStatus(running ? 'training' : `ready (${info.updates} updates)`);
         break;
+      case 'helpers':
+        helpers = { count: m.count, reason: m.reason ?? null };
+        break;
       case 'running':
         running = true;
         setStatus('training');
@@ -291,6 +316,7 @@ export function startTraining() {
     history = [];
     lastMetrics = null;
     pendingSave = false;
+    helpers = { count: 0, reason: null };
     showError(null);
     setStatus('idle');
     $('train-backend-label').textContent = 'not started';
@@ -319,7 +345,7 @@ export function startTraining() {
       }
       setStatus('starting…');
       worker = newWorker(onMessage);
-      worker.postMessage({ type: 'create', config, backend: $('train-backend').value, run: true });
+      worker.postMessage({ type: 'create', config, backend: $('train-backend').value, run: true, maxHelpers });
     }
     running = true;
     render();
@@ -369,7 +395,7 @@ export function startTraining() {
         renderButtons();
       }
     });
-    candidate.postMessage({ type: 'resume', bytes, backend: $('train-backend').value }, [bytes.buffer]);
+    candidate.postMessage({ type: 'resume', bytes, backend: $('train-backend').value, maxHelpers }, [bytes.buffer]);
   }
   $('train-heatmap').addEventListener('mousemove', (event) => {
     const canvas = event.currentTarget;
@@ -407,6 +433,12 @@ export function startTraining() {
   /** Takes the form's fields of a link (deleting them from `fields`); notes what it could not. */
   function applyLink(fields) {
     const notes = [];
+    // The observation first: the workers field's default follows it.
+    const obs = fields.get('train.obs');
+    if (obs !== undefined && [...$('train-obs').options].some((o) => o.value === obs)) {
+      $('train-obs').value = obs;
+      followWorkersDefault();
+    }
     for (const el of formControls()) {
       const key = `train.${el.id.slice('train-'.length)}`;
       const value = fields.get(key);
@@ -443,9 +475,17 @@ export function startTraining() {
       last: lastMetrics,
       /** Whether the charts wait to be drawn with what the latest messages brought. */
       chartsPending: chartsStale,
+      /** The run's helper workers. */
+      helpers: helpers.count,
     }),
+    /** Runs started from now on get at most `n` helper workers (their shards computed in turn). */
+    setMaxHelpers: (n) => {
+      maxHelpers = n;
+    },
   };
 
+  $('train-obs').addEventListener('change', () => guard(followWorkersDefault));
+  followWorkersDefault();
   $('train-start').disabled = false;
   render();
   return { linkFields, applyLink };

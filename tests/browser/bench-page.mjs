@@ -1,14 +1,17 @@
 // The page's training speed, measured (not a test: `cargo xtask test` runs only *.test.mjs).
 //
 //   SIAMS_URL=http://127.0.0.1:8080/ node bench-page.mjs [--obs state|pixels] [--updates N]
-//     [--envs E] [--steps S] [--minibatch M] [--epochs K] [--profile FILE.cpuprofile]
+//     [--envs E] [--steps S] [--minibatch M] [--epochs K] [--workers W] [--profile FILE.cpuprofile]
 //
-// Trains navigation scenario 1 with SIAMS in the page's worker on the CPU backend (one thread,
-// as wasm has) and prints one JSON line: the median environment steps per second (rollout and
+// Trains navigation scenario 1 with SIAMS in the page's worker on the CPU backend and prints
+// one JSON line: the median environment steps per second (rollout and
 // update, the panel's figure) over the updates after the first, which also pays for warm-up,
 // and each update's rollout and PPO-update seconds.
-// The native figure to compare with is `siams train --threads 1` with the same settings (its
-// metrics.jsonl's `sps`).
+// `--workers W` (1) splits each minibatch into W shards computed at once by the training
+// worker and W − 1 helper workers (`ppo.shards`, web/shard-worker.js), each one thread as wasm
+// has (`--max-helpers H` caps the helpers: with 0 the training worker computes the W shards
+// in turn, which shows what the split itself costs). The native figure to compare with is `siams train --threads 1` with the same settings
+// (its metrics.jsonl's `sps`).
 //
 // `--profile FILE` also samples the worker's CPU over the updates after the first and writes
 // the DevTools profile to FILE (open it in Chromium's DevTools); the JSON line then lists the
@@ -30,6 +33,8 @@ const { values: args } = parseArgs({
     steps: { type: 'string', default: '128' },
     minibatch: { type: 'string', default: '256' },
     epochs: { type: 'string', default: '4' },
+    workers: { type: 'string', default: '1' },
+    'max-helpers': { type: 'string' },
     profile: { type: 'string' },
   },
 });
@@ -51,8 +56,12 @@ try {
     'train-steps': args.steps,
     'train-minibatch': args.minibatch,
     'train-epochs': args.epochs,
+    'train-workers': args.workers,
     'train-test-every': 0,
   });
+  if (args['max-helpers'] !== undefined) {
+    await page.evaluate((n) => window.siamsTrain.setMaxHelpers(n), Number(args['max-helpers']));
+  }
   const speeds = [];
   const phases = [];
   await page.getByTestId('train-start').click();
@@ -85,6 +94,8 @@ try {
     steps: Number(args.steps),
     minibatch: Number(args.minibatch),
     epochs: Number(args.epochs),
+    workers: Number(args.workers),
+    helpers: (await page.evaluate(() => window.siamsTrain.state())).helpers,
     updates: seen,
     median_sps: Math.round(median),
     sps: speeds.map(Math.round),

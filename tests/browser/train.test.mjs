@@ -4,11 +4,12 @@
 // view's policy acts while an area is dragged — on the CPU fallback and on WebGPU.
 
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
 import {
-  SHOW_MS, SMALL, canvasDigest, colours, dragArea, fillForm, launch, loadCheckpoint, openPage, saveCheckpoint, setTask,
-  trainState, waitTrain,
+  SHOW_MS, SMALL, TRAIN_MS, canvasDigest, colours, dragArea, fillForm, launch, loadCheckpoint, openPage, saveCheckpoint,
+  setTask, trainState, waitTrain,
 } from './harness.mjs';
 
 let browser;
@@ -127,6 +128,49 @@ test('WebGPU: a software adapter is passed over unless asked for; asked for, the
   } finally {
     await gpu.close();
   }
+});
+
+test('CPU workers: a run whose minibatches are shared with a helper worker trains as the training worker alone does', async () => {
+  // The same 3-update run with 2 shards a minibatch: once with a helper worker (its own wasm
+  // instance), once with none (the training worker computes both shards in turn).
+  const run = async (maxHelpers) => {
+    const { page, errors } = await openPage(browser);
+    await page.evaluate((n) => window.siamsTrain.setMaxHelpers(n), maxHelpers);
+    await fillForm(page, { ...SMALL, 'train-workers': 2, 'train-test-every': 0, 'train-total': 3 * 4 * 32 });
+    await page.getByTestId('train-backend').selectOption('cpu');
+    await page.getByTestId('train-start').click();
+    await waitTrain(page, (s) => s.updates === 3 && !s.running, null, TRAIN_MS);
+    const state = await trainState(page);
+    const label = await page.getByTestId('train-backend-label').textContent();
+    const bytes = readFileSync(await saveCheckpoint(page));
+    assert.deepEqual(errors, []);
+    await page.close();
+    return { state, label, bytes };
+  };
+  const helped = await run(undefined);
+  const alone = await run(0);
+  assert.equal(helped.state.config.ppo.shards, 2);
+  assert.equal(helped.state.helpers, 1, 'one helper worker');
+  assert.match(helped.label, /2 workers, 2 shards/);
+  assert.equal(alone.state.helpers, 0, 'no helper worker');
+  assert.match(alone.label, /1 worker, 2 shards/);
+  assert.ok(helped.bytes.equals(alone.bytes), 'the two runs end in the same checkpoint, byte for byte');
+});
+
+test('the CPU workers field defaults to one per core (at most 4) for pixels and to 1 for state, and keeps a typed value', async () => {
+  const { page, errors } = await openPage(browser);
+  const field = page.getByTestId('train-workers');
+  const cores = await page.evaluate(() => Math.max(1, Math.min(navigator.hardwareConcurrency || 1, 4)));
+  assert.equal(await field.inputValue(), '1');
+  await page.getByTestId('train-obs').selectOption('pixels');
+  assert.equal(await field.inputValue(), String(cores));
+  await page.getByTestId('train-obs').selectOption('state');
+  assert.equal(await field.inputValue(), '1');
+  await field.fill('3');
+  await page.getByTestId('train-obs').selectOption('pixels');
+  assert.equal(await field.inputValue(), '3', 'a value typed in stays');
+  assert.deepEqual(errors, []);
+  await page.close();
 });
 
 test('the charts are drawn every n-th update when asked, and the choice can change mid-run', async () => {

@@ -60,7 +60,8 @@ pub struct PpoConfig {
     /// Shards each minibatch's gradient is computed in (1): with `S > 1` the shards' gradients
     /// are added in shard order (`shards.rs`), computed in parallel by helpers where a pool of
     /// them is set (`Trainer::set_shard_pool`) and in turn otherwise, so a run's bytes depend
-    /// on `S` and not on the helpers. CPU backend only.
+    /// on `S` and not on the helpers. CPU backend only: a trainer on another device sets it
+    /// to 1.
     pub shards: usize,
 }
 

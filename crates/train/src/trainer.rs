@@ -204,17 +204,6 @@ impl ModuleMapper for NumberParams {
     }
 }
 
-/// Fails when sharding (`ppo.shards > 1`) is asked of a backend other than the CPU.
-fn check_shards(config: &TrainConfig, device: &Device) -> Result<(), TrainError> {
-    if config.ppo.shards > 1 && *device != Device::flex() {
-        return Err(TrainError::config(
-            "ppo.shards",
-            "more than one shard needs the CPU backend",
-        ));
-    }
-    Ok(())
-}
-
 /// PPO with a curriculum over one [`VecEnv`], stepped one update at a time.
 pub struct Trainer {
     pub(crate) config: TrainConfig,
@@ -265,9 +254,14 @@ impl Trainer {
     ) -> Result<Trainer, TrainError> {
         config.validate()?;
         // A trainer's config holds every default it resolved, so a checkpoint says what ran.
-        let config = config.resolved();
+        let mut config = config.resolved();
         let policy_config = config.policy_config()?;
         let infer_device = device.inner();
+        if infer_device != Device::flex() {
+            // Shards are the CPU backend's (each reads its gradient back): elsewhere a
+            // minibatch is computed whole, and the config says so.
+            config.ppo.shards = 1;
+        }
         let device = infer_device.clone().autodiff();
         device.seed(config.seed);
         let model = policy_config.init(&device)?;
@@ -288,7 +282,6 @@ impl Trainer {
         let obs_len = probe.observation_space().len();
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(config.seed, RNG_STREAM, 0));
         let envs = build_envs(&config, &curriculum, &mut rng, env_seed)?;
-        check_shards(&config, &infer_device)?;
         Ok(Trainer {
             config,
             policy_config,

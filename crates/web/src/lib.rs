@@ -37,6 +37,8 @@ pub mod automaton;
 pub mod embedding;
 pub mod playground;
 pub mod presentation;
+#[cfg(target_arch = "wasm32")]
+pub mod shards;
 pub mod trace;
 pub mod train;
 pub mod view3d;

@@ -180,6 +180,11 @@ impl TrainSession {
         })
     }
 
+    /// Computes the minibatches' shards `1..` in `pool`'s helper workers from now on.
+    pub fn set_shard_pool(&mut self, pool: Box<dyn siams_train::ShardPool>) {
+        self.trainer.set_shard_pool(pool);
+    }
+
     /// Changes the step budget (a run that reached it can go on).
     pub fn set_total_steps(&mut self, total_steps: u64) {
         self.trainer.set_total_steps(total_steps);

@@ -150,6 +150,19 @@ impl Training {
         })
     }
 
+    /// Hands the minibatches' shards `1..` (`ppo.shards > 1`) to `helpers` helper workers from
+    /// now on: `compute(helper, request)` posts `request` (a `Uint8Array`) to helper `helper`
+    /// (`0..helpers`) and returns a promise of its answer's bytes (`crate::shards`). Returns
+    /// `{ok: true, info, heatmap}`, or `{ok: false, error}` while a step runs.
+    pub fn set_helpers(&self, helpers: u32, compute: js_sys::Function) -> JsValue {
+        let Ok(mut s) = self.session.try_borrow_mut() else {
+            return result_js::<()>(Err(BUSY.to_owned()));
+        };
+        let pool = crate::shards::WorkerPool::new(helpers as usize, compute);
+        s.set_shard_pool(Box::new(pool));
+        result_js(Ok(ready(&s)))
+    }
+
     /// Changes the step budget: `{ok: true, info, heatmap}`.
     pub fn set_total_steps(&self, total_steps: f64) -> JsValue {
         let Ok(mut s) = self.session.try_borrow_mut() else {
