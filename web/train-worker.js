@@ -4,8 +4,8 @@
 // Messages in:  {type: 'create', config, backend, run?, maxHelpers?} (run: start training once
 //               created) | {type: 'resume', bytes, backend, maxHelpers?}
 //               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
-// Messages out: {type: 'ready', info, heatmap} | {type: 'running'} | {type: 'paused', info}
-//               | {type: 'helpers', count, reason?} (the run's helper workers, and why none)
+// Messages out: {type: 'ready', info, heatmap, helpers?} (helpers, for a new or loaded run: {count,
+//               reason?}, its helper workers and why none) | {type: 'running'} | {type: 'paused', info}
 //               | {type: 'update', metrics, done, info, newTests} (the heatmap's new columns)
 //               | {type: 'policy', bytes}
 //               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
@@ -128,25 +128,29 @@ function computeOn(k, bytes) {
   });
 }
 
-/** Starts the helper workers the run `info` asks for (none on WebGPU); says how many. */
+/**
+ * Starts the helper workers the run `info` asks for (none on WebGPU).
+ *
+ * @returns {Promise<{count: number, reason?: string}>} how many, and why none when some failed.
+ */
 async function attachHelpers(info, maxHelpers) {
   stopHelpers();
   const wanted = info.backend.kind === 'cpu' ? Math.min((info.config.ppo.shards ?? 1) - 1, maxHelpers) : 0;
-  if (wanted <= 0) return post({ type: 'helpers', count: 0 });
+  if (wanted <= 0) return { count: 0 };
   const config = JSON.stringify(info.config);
   try {
     helpers = await Promise.all(Array.from({ length: wanted }, () => startHelper(config)));
   } catch (e) {
     stopHelpers();
     // The shards are then computed here in turn: the same numbers, more slowly.
-    return post({ type: 'helpers', count: 0, reason: String(e?.message ?? e) });
+    return { count: 0, reason: String(e?.message ?? e) };
   }
   const attached = training.set_helpers(wanted, computeOn);
   if (!attached.ok) {
     stopHelpers();
-    return post({ type: 'helpers', count: 0, reason: attached.error.message });
+    return { count: 0, reason: attached.error.message };
   }
-  return post({ type: 'helpers', count: wanted });
+  return { count: wanted };
 }
 
 /** Takes a `{ok, training, info, heatmap}` result as the worker's run. */
@@ -157,8 +161,8 @@ async function adopt(result, maxHelpers = MAX_HELPERS) {
   }
   if (training) training.free();
   training = result.training;
-  await attachHelpers(result.info, maxHelpers);
-  post({ type: 'ready', info: result.info, heatmap: result.heatmap });
+  const attached = await attachHelpers(result.info, maxHelpers);
+  post({ type: 'ready', info: result.info, heatmap: result.heatmap, helpers: attached });
   await sendPolicy();
 }
 

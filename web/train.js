@@ -232,10 +232,8 @@ export function startTraining() {
       case 'ready':
         info = m.info;
         heatmap = m.heatmap;
+        if (m.helpers) helpers = { count: m.helpers.count, reason: m.helpers.reason ?? null };
         setStatus(running ? 'training' : `ready (${info.updates} updates)`);
-        break;
-      case 'helpers':
-        helpers = { count: m.count, reason: m.reason ?? null };
         break;
       case 'running':
         running = true;

@@ -130,7 +130,7 @@ test('WebGPU: a software adapter is passed over unless asked for; asked for, the
   }
 });
 
-test('CPU workers: a run whose minibatches are shared with a helper worker trains as the training worker alone does', async () => {
+test('CPU workers: a run whose minibatches are shared with a helper worker trains as the training worker alone does, and resumes with it', async () => {
   // The same 3-update run with 2 shards a minibatch: once with a helper worker (its own wasm
   // instance), once with none (the training worker computes both shards in turn).
   const run = async (maxHelpers) => {
@@ -142,6 +142,7 @@ test('CPU workers: a run whose minibatches are shared with a helper worker train
     await waitTrain(page, (s) => s.updates === 3 && !s.running, null, TRAIN_MS);
     const state = await trainState(page);
     const label = await page.getByTestId('train-backend-label').textContent();
+    // The download goes when its page does.
     const bytes = readFileSync(await saveCheckpoint(page));
     assert.deepEqual(errors, []);
     await page.close();
@@ -155,6 +156,18 @@ test('CPU workers: a run whose minibatches are shared with a helper worker train
   assert.equal(alone.state.helpers, 0, 'no helper worker');
   assert.match(alone.label, /1 worker, 2 shards/);
   assert.ok(helped.bytes.equals(alone.bytes), 'the two runs end in the same checkpoint, byte for byte');
+
+  // A loaded checkpoint of a 2-shard run gets its helper again and trains on.
+  const { page, errors } = await openPage(browser);
+  await page.getByTestId('train-backend').selectOption('cpu');
+  await loadCheckpoint(page, { name: 'two-shards.bin', mimeType: 'application/octet-stream', buffer: alone.bytes });
+  await waitTrain(page, (s) => s.updates === 3 && s.helpers === 1, null, TRAIN_MS);
+  assert.equal(await page.getByTestId('train-workers').inputValue(), '2');
+  await fillForm(page, { 'train-total': 5 * 4 * 32 });
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.updates === 5 && !s.running, null, TRAIN_MS);
+  assert.deepEqual(errors, []);
+  await page.close();
 });
 
 test('the CPU workers field defaults to one per core (at most 4) for pixels and to 1 for state, and keeps a typed value', async () => {
