@@ -8,8 +8,8 @@
 //! Shard 0 is always the trainer's own. The others go to a [`ShardPool`] when one is set
 //! ([`Trainer::set_shard_pool`](crate::Trainer::set_shard_pool): helpers in other wasm
 //! instances, such as Web Workers, each with its own memory) and are computed by the trainer in
-//! turn otherwise. Natively they are computed in turn: threads of one process would wait on
-//! burn's autodiff, which holds one process-wide lock through each backward pass. A helper is a
+//! turn otherwise. Natively they are computed in turn: threads of one process would contend for
+//! burn's autodiff, which finds every operation's graph under one process-wide lock. A helper is a
 //! [`ShardWorker`]: its own copy of the policy, given the current parameters and one shard's
 //! samples in each request (the bytes of `encode_request`) and answering with the shard's
 //! gradient (the bytes [`ShardWorker::compute`] returns). Requests carry the formulas in
@@ -580,9 +580,10 @@ pub(crate) use threads::ThreadPool;
 
 /// A pool of helper threads, each with its own [`ShardWorker`], for the tests: they show that
 /// helpers sent bytes compute what the trainer computes. It is not used for training: burn
-/// 0.22.1's autodiff keeps one process-wide lock through each backward pass, so graphs in
-/// threads of one process do not differentiate in parallel (measured on `state`, 2 cores:
-/// 3.4–3.8 s with a helper thread against 2.8–3.5 s without).
+/// 0.22.1's autodiff registers every operation (and starts and cleans up every backward pass)
+/// under one process-wide lock (`GraphMutexClient::graph`), so threads of one process building
+/// graphs at once contend for it (measured on `state`, 2 cores: 3.4–3.8 s with a helper thread
+/// against 2.8–3.5 s without, 0.7–0.9 s of system time against 0.05).
 #[cfg(test)]
 mod threads {
     use std::panic::{self, AssertUnwindSafe};
