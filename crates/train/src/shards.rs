@@ -26,7 +26,10 @@ use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use siams_ltl::{Formula, Store};
-use siams_policy::{Actions, ActorCritic, PolicyInput};
+use siams_policy::input::{OBS_CHANNELS, OBS_HEIGHT, OBS_WIDTH};
+use siams_policy::{
+    ActionHead, Actions, ActorCritic, ObservationConfig, PolicyConfig, PolicyInput,
+};
 use siams_spec::SPEC_DIM;
 
 use crate::batch::{HostBatch, HostObs, TaskSpace};
@@ -514,6 +517,8 @@ impl ShardWorker {
         model: &ActorCritic,
         s: &ShardSamples,
     ) -> Result<ShardGradient, TrainError> {
+        let policy = self.config.policy_config()?;
+        check_fits(s, &policy)?;
         let mut distinct = Vec::with_capacity(s.formulas.len());
         for text in &s.formulas {
             let f = match self.parsed.get(text) {
@@ -539,10 +544,46 @@ impl ShardWorker {
             next: &s.next,
             formulas: &formulas,
         };
-        let max_symbols = self.config.policy_config()?.max_symbols;
-        let input = self.space.input(&batch, max_symbols, &self.device)?;
+        let input = self.space.input(&batch, policy.max_symbols, &self.device)?;
         shard_gradient(model, &input, s, &self.config.ppo, &self.device)
     }
+}
+
+/// Fails unless the samples `s` fit the policy `policy` reads and acts with: their observation
+/// length, their actions' kind, width and range, and at least one sample with a formula.
+fn check_fits(s: &ShardSamples, policy: &PolicyConfig) -> Result<(), TrainError> {
+    let mismatch = |what: String| Err(TrainError::Mismatch(format!("a shard's request: {what}")));
+    let obs_len = match policy.observation {
+        ObservationConfig::Pixels => OBS_HEIGHT * OBS_WIDTH * OBS_CHANNELS,
+        ObservationConfig::State { len } => len,
+    };
+    if s.obs_len != obs_len
+        || s.pixels.is_empty() != matches!(policy.observation, ObservationConfig::State { .. })
+    {
+        return mismatch(format!(
+            "observations of {} values for a policy that reads {obs_len}",
+            s.obs_len
+        ));
+    }
+    if s.len() == 0 || s.formulas.is_empty() {
+        return mismatch("no samples".to_owned());
+    }
+    match policy.action {
+        ActionHead::Categorical { n } => {
+            if s.action_dim != 0 || s.actions.iter().any(|&a| a as usize >= n) {
+                return mismatch(format!("actions outside the policy's {n} discrete ones"));
+            }
+        }
+        ActionHead::Gaussian { dim, .. } => {
+            if s.action_dim != dim {
+                return mismatch(format!(
+                    "{}-wide actions for a policy of {dim}",
+                    s.action_dim
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Replaces each parameter, in module order, by the values given, keeping its id.

@@ -633,11 +633,19 @@ fn a_helper_refuses_bad_requests_and_goes_on() {
     let params = crate::shards::parameters(&t.model);
     let request = crate::shards::encode_request(&params, &samples);
     let mut helper = ShardWorker::new(t.config()).unwrap();
+    // Samples that read but do not fit the policy: a shorter state, an action it lacks.
+    let mut short = samples.clone();
+    short.obs_len -= 1;
+    short.states.truncate(short.obs_len * short.len());
+    let mut action = samples.clone();
+    action.actions[0] = 3;
     let bad = [
         request[..request.len() - 3].to_vec(),
         [request.as_slice(), &[0u8; 4]].concat(),
         crate::shards::encode_request(&params[1..], &samples),
         vec![0xff; 16],
+        crate::shards::encode_request(&params, &short),
+        crate::shards::encode_request(&params, &action),
     ];
     for bytes in bad {
         let error = helper.compute(&bytes).unwrap_err().to_string();
