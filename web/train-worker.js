@@ -85,7 +85,12 @@ function stopHelpers(reason = 'the run was replaced') {
   helpers = [];
 }
 
-/** A helper worker for the run `config` (JSON); resolves once it has built its policy. */
+/**
+ * A helper worker for the run `config` (JSON).
+ *
+ * @returns {{helper: object, ready: Promise<object>}} the helper, and a promise that resolves
+ *   to it once it has built its policy.
+ */
 function startHelper(config) {
   const worker = new Worker(new URL('./shard-worker.js', import.meta.url), { type: 'module' });
   const helper = { worker, pending: new Map() };
@@ -114,7 +119,7 @@ function startHelper(config) {
     };
   });
   worker.postMessage({ type: 'config', config });
-  return ready;
+  return { helper, ready };
 }
 
 /** Posts a shard's request to helper `k`; resolves with its answer's bytes. */
@@ -138,8 +143,10 @@ async function attachHelpers(info, maxHelpers) {
   const wanted = info.backend.kind === 'cpu' ? Math.min((info.config.ppo.shards ?? 1) - 1, maxHelpers) : 0;
   if (wanted <= 0) return { count: 0 };
   const config = JSON.stringify(info.config);
+  const starting = Array.from({ length: wanted }, () => startHelper(config));
+  helpers = starting.map((s) => s.helper);
   try {
-    helpers = await Promise.all(Array.from({ length: wanted }, () => startHelper(config)));
+    await Promise.all(starting.map((s) => s.ready));
   } catch (e) {
     stopHelpers();
     // The shards are then computed here in turn: the same numbers, more slowly.
