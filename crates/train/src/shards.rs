@@ -28,7 +28,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use siams_ltl::{Formula, Store};
 use siams_policy::input::{OBS_CHANNELS, OBS_HEIGHT, OBS_WIDTH};
 use siams_policy::{
-    ActionHead, Actions, ActorCritic, ObservationConfig, PolicyConfig, PolicyInput,
+    ActionHead, Actions, ActorCritic, ObservationConfig, PolicyConfig, PolicyInput, PolicyOutput,
 };
 use siams_spec::SPEC_DIM;
 
@@ -75,6 +75,16 @@ pub(crate) struct ShardSamples {
     pub formulas: Vec<String>,
     /// Each sample's formula (index into `formulas`).
     pub formula_of: Vec<usize>,
+    /// The samples' actions and loss rows.
+    pub rows: LossRows,
+    /// The whole minibatch's sample count.
+    pub minibatch: usize,
+}
+
+/// What PPO's loss reads per sample besides the policy's outputs: the rollout's actions,
+/// log-probabilities, values, advantages and value targets.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct LossRows {
     /// Continuous actions' width (0: discrete).
     pub action_dim: usize,
     /// Discrete actions, one per sample.
@@ -89,8 +99,51 @@ pub(crate) struct ShardSamples {
     pub advantages: Vec<f32>,
     /// The value targets.
     pub returns: Vec<f32>,
-    /// The whole minibatch's sample count.
-    pub minibatch: usize,
+}
+
+impl LossRows {
+    /// The rows of `rollout`'s samples `indices`, whose advantages are `advantages`.
+    pub fn gather(rollout: &Rollout, indices: &[usize], advantages: &[f32]) -> LossRows {
+        let pick = |v: &[f32]| -> Vec<f32> { indices.iter().map(|&i| v[i]).collect() };
+        let d = rollout.action_dim;
+        LossRows {
+            action_dim: d,
+            actions: if d == 0 {
+                indices.iter().map(|&i| rollout.actions[i]).collect()
+            } else {
+                Vec::new()
+            },
+            continuous: indices
+                .iter()
+                .flat_map(|&i| rollout.continuous[i * d..(i + 1) * d].iter().copied())
+                .collect(),
+            old_log_prob: pick(&rollout.log_probs),
+            old_value: pick(&rollout.values),
+            advantages: advantages.to_vec(),
+            returns: pick(&rollout.returns),
+        }
+    }
+
+    /// The loss's inputs: the policy's outputs `out` on these samples, and the rows on
+    /// `device`.
+    pub fn ppo_inputs(&self, out: PolicyOutput, device: &Device) -> Result<PpoInputs, TrainError> {
+        let actions = if self.action_dim == 0 {
+            Actions::discrete(&self.actions, device)
+        } else {
+            Actions::continuous(&self.continuous, self.action_dim, device)?
+        };
+        let vector =
+            |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), device);
+        Ok(PpoInputs {
+            new_log_prob: out.dist.log_prob(&actions)?,
+            entropy: out.dist.entropy(),
+            value: out.value,
+            old_log_prob: vector(&self.old_log_prob),
+            old_value: vector(&self.old_value),
+            advantages: vector(&self.advantages),
+            returns: vector(&self.returns),
+        })
+    }
 }
 
 impl ShardSamples {
@@ -109,14 +162,9 @@ impl ShardSamples {
         minibatch: usize,
     ) -> ShardSamples {
         let len = rollout.obs_len;
-        let pick = |v: &[f32]| -> Vec<f32> { indices.iter().map(|&i| v[i]).collect() };
         let mut s = ShardSamples {
             obs_len: len,
-            action_dim: rollout.action_dim,
-            old_log_prob: pick(&rollout.log_probs),
-            old_value: pick(&rollout.values),
-            advantages: advantages.to_vec(),
-            returns: pick(&rollout.returns),
+            rows: LossRows::gather(rollout, indices, advantages),
             minibatch,
             ..ShardSamples::default()
         };
@@ -136,13 +184,6 @@ impl ShardSamples {
                 texts.push(store.to_prefix(f));
                 texts.len() - 1
             }));
-            if rollout.action_dim == 0 {
-                s.actions.push(rollout.actions[i]);
-            } else {
-                let d = rollout.action_dim;
-                s.continuous
-                    .extend_from_slice(&rollout.continuous[i * d..(i + 1) * d]);
-            }
         }
         s
     }
@@ -319,15 +360,16 @@ pub(crate) fn encode_request(params: &[Vec<f32>], s: &ShardSamples) -> Vec<u8> {
     for &f in &s.formula_of {
         w.count(f);
     }
-    w.count(s.action_dim);
-    if s.action_dim == 0 {
-        for &a in &s.actions {
+    let r = &s.rows;
+    w.count(r.action_dim);
+    if r.action_dim == 0 {
+        for &a in &r.actions {
             w.u64(u64::from(a));
         }
     } else {
-        w.floats(&s.continuous);
+        w.floats(&r.continuous);
     }
-    for rows in [&s.old_log_prob, &s.old_value, &s.advantages, &s.returns] {
+    for rows in [&r.old_log_prob, &r.old_value, &r.advantages, &r.returns] {
         w.floats(rows);
     }
     w.0
@@ -395,51 +437,36 @@ fn decode_request(
         let f = r.count(distinct.saturating_sub(1))?;
         s.formula_of.push(f);
     }
-    s.action_dim = r.count(1 << 16)?;
-    if s.action_dim == 0 {
+    let rows = &mut s.rows;
+    rows.action_dim = r.count(1 << 16)?;
+    if rows.action_dim == 0 {
         for _ in 0..n {
-            s.actions.push(u32::try_from(r.u64()?).unwrap_or(u32::MAX));
+            rows.actions
+                .push(u32::try_from(r.u64()?).unwrap_or(u32::MAX));
         }
     } else {
-        s.continuous = r.floats(n * s.action_dim)?;
+        rows.continuous = r.floats(n * rows.action_dim)?;
     }
-    s.old_log_prob = r.floats(n)?;
-    s.old_value = r.floats(n)?;
-    s.advantages = r.floats(n)?;
-    s.returns = r.floats(n)?;
+    rows.old_log_prob = r.floats(n)?;
+    rows.old_value = r.floats(n)?;
+    rows.advantages = r.floats(n)?;
+    rows.returns = r.floats(n)?;
     r.finish()?;
     Ok((params, s))
 }
 
-/// The gradient of one shard's share of the loss: `input` holds the shard's samples, `s`
-/// their actions and loss rows.
+/// The gradient of one shard's share of the loss: `input` holds the shard's samples, `rows`
+/// their actions and loss rows, `minibatch` the whole minibatch's sample count.
 pub(crate) fn shard_gradient(
     model: &ActorCritic,
     input: &PolicyInput,
-    s: &ShardSamples,
+    rows: &LossRows,
+    minibatch: usize,
     ppo: &PpoConfig,
     device: &Device,
 ) -> Result<ShardGradient, TrainError> {
-    let actions = if s.action_dim == 0 {
-        Actions::discrete(&s.actions, device)
-    } else {
-        Actions::continuous(&s.continuous, s.action_dim, device)?
-    };
-    let vector = |v: &[f32]| Tensor::<1>::from_data(TensorData::new(v.to_vec(), [v.len()]), device);
     let out = model.forward(input)?;
-    let terms = ppo_loss_share(
-        PpoInputs {
-            new_log_prob: out.dist.log_prob(&actions)?,
-            entropy: out.dist.entropy(),
-            value: out.value,
-            old_log_prob: vector(&s.old_log_prob),
-            old_value: vector(&s.old_value),
-            advantages: vector(&s.advantages),
-            returns: vector(&s.returns),
-        },
-        ppo,
-        s.minibatch,
-    );
+    let terms = ppo_loss_share(rows.ppo_inputs(out, device)?, ppo, minibatch);
     let grads = GradientsParams::from_grads(terms.loss.backward(), model);
     struct Read<'a>(&'a GradientsParams, Vec<Option<Vec<f32>>>);
     impl ModuleVisitor for Read<'_> {
@@ -545,7 +572,14 @@ impl ShardWorker {
             formulas: &formulas,
         };
         let input = self.space.input(&batch, policy.max_symbols, &self.device)?;
-        shard_gradient(model, &input, s, &self.config.ppo, &self.device)
+        shard_gradient(
+            model,
+            &input,
+            &s.rows,
+            s.minibatch,
+            &self.config.ppo,
+            &self.device,
+        )
     }
 }
 
@@ -570,15 +604,15 @@ fn check_fits(s: &ShardSamples, policy: &PolicyConfig) -> Result<(), TrainError>
     }
     match policy.action {
         ActionHead::Categorical { n } => {
-            if s.action_dim != 0 || s.actions.iter().any(|&a| a as usize >= n) {
+            if s.rows.action_dim != 0 || s.rows.actions.iter().any(|&a| a as usize >= n) {
                 return mismatch(format!("actions outside the policy's {n} discrete ones"));
             }
         }
         ActionHead::Gaussian { dim, .. } => {
-            if s.action_dim != dim {
+            if s.rows.action_dim != dim {
                 return mismatch(format!(
                     "{}-wide actions for a policy of {dim}",
-                    s.action_dim
+                    s.rows.action_dim
                 ));
             }
         }

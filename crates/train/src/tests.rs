@@ -638,7 +638,7 @@ fn a_helper_refuses_bad_requests_and_goes_on() {
     short.obs_len -= 1;
     short.states.truncate(short.obs_len * short.len());
     let mut action = samples.clone();
-    action.actions[0] = 3;
+    action.rows.actions[0] = 3;
     let bad = [
         request[..request.len() - 3].to_vec(),
         [request.as_slice(), &[0u8; 4]].concat(),
@@ -657,6 +657,6 @@ fn a_helper_refuses_bad_requests_and_goes_on() {
     let answer = helper.compute(&request).unwrap();
     let count = crate::shards::parameter_count(&t.model);
     let theirs = crate::shards::ShardGradient::decode(&answer, count).unwrap();
-    let ours = t.local_shard(&chunk, samples).unwrap();
+    let ours = t.local_shard(&chunk, &samples.rows, 16).unwrap();
     assert_eq!(theirs, ours);
 }

@@ -28,7 +28,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use siams_env::{Env, ObsMode, Space, TaskSource, VecEnv, episode_seed};
-use siams_policy::{Actions, ActorCritic, PolicyConfig};
+use siams_policy::{ActorCritic, PolicyConfig};
 use web_time::Instant;
 
 use crate::adam::Adam;
@@ -40,9 +40,9 @@ use crate::eval::{
     curriculum_tasks, run_eval,
 };
 use crate::gae::{explained_variance, gae};
-use crate::loss::{PpoInputs, ppo_loss};
+use crate::loss::ppo_loss;
 use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
-use crate::shards::{self, ShardGradient, ShardPool, ShardSamples};
+use crate::shards::{self, LossRows, ShardGradient, ShardPool, ShardSamples};
 use crate::{CurriculumKind, MAX_EVAL_EPISODES, TrainConfig, TrainError};
 
 /// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
@@ -638,35 +638,9 @@ impl Trainer {
                         let batch = self.rollout.gather(chunk, &mut self.gathered);
                         self.space.input(&batch, max_symbols, &device)?
                     };
-                    let r = &self.rollout;
-                    let actions = if r.action_dim == 0 {
-                        let a: Vec<u32> = chunk.iter().map(|&i| r.actions[i]).collect();
-                        Actions::discrete(&a, &device)
-                    } else {
-                        let d = r.action_dim;
-                        let rows: Vec<f32> = chunk
-                            .iter()
-                            .flat_map(|&i| r.continuous[i * d..(i + 1) * d].iter().copied())
-                            .collect();
-                        Actions::continuous(&rows, d, &device)?
-                    };
-                    let vector = |v: Vec<f32>| {
-                        let len = v.len();
-                        Tensor::<1>::from_data(TensorData::new(v, [len]), &device)
-                    };
+                    let rows = LossRows::gather(&self.rollout, chunk, &adv);
                     let out = self.model.forward(&input)?;
-                    let terms = ppo_loss(
-                        PpoInputs {
-                            new_log_prob: out.dist.log_prob(&actions)?,
-                            entropy: out.dist.entropy(),
-                            value: out.value,
-                            old_log_prob: vector(pick(&r.log_probs)),
-                            old_value: vector(pick(&r.values)),
-                            advantages: vector(adv),
-                            returns: vector(pick(&r.returns)),
-                        },
-                        &p,
-                    );
+                    let terms = ppo_loss(rows.ppo_inputs(out, &device)?, &p);
                     let grads = terms.loss.backward();
                     let logged = [
                         terms.policy_loss.inner(),
@@ -755,32 +729,49 @@ impl Trainer {
                 _ => Err(range.clone()),
             });
         }
-        let mut total = self.local_shard(&chunk[parts[0].clone()], samples(self, &parts[0]))?;
+        let local = |t: &mut Trainer, range: &Range<usize>| {
+            let rows = LossRows::gather(
+                &t.rollout,
+                &chunk[range.clone()],
+                &advantages[range.clone()],
+            );
+            t.local_shard(&chunk[range.clone()], &rows, chunk.len())
+        };
+        let mut total = local(self, &parts[0])?;
         let count = shards::parameter_count(&self.model);
         for shard in pending {
             let g = match shard {
                 Ok(future) => {
                     ShardGradient::decode(&future.await.map_err(TrainError::Device)?, count)?
                 }
-                Err(range) => self.local_shard(&chunk[range.clone()], samples(self, &range))?,
+                Err(range) => local(self, &range)?,
             };
             total.add(g)?;
         }
         Ok(total)
     }
 
-    /// The gradient of the shard of rollout samples `indices` (`s`: their loss rows), here.
+    /// The gradient of the shard of rollout samples `indices` (`rows`: their loss rows), of a
+    /// minibatch of `minibatch` samples, here.
     pub(crate) fn local_shard(
         &mut self,
         indices: &[usize],
-        s: ShardSamples,
+        rows: &LossRows,
+        minibatch: usize,
     ) -> Result<ShardGradient, TrainError> {
         let input = {
             let batch = self.rollout.gather(indices, &mut self.gathered);
             self.space
                 .input(&batch, self.policy_config.max_symbols, &self.device)?
         };
-        shards::shard_gradient(&self.model, &input, &s, &self.config.ppo, &self.device)
+        shards::shard_gradient(
+            &self.model,
+            &input,
+            rows,
+            minibatch,
+            &self.config.ppo,
+            &self.device,
+        )
     }
 
     /// Runs a curriculum test of the active levels' tasks, records it and applies the
