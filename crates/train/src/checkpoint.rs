@@ -212,6 +212,31 @@ pub(crate) fn load_weights(
     })
 }
 
+/// Replaces each float parameter, in module order, by the values given (on `device`, tracked
+/// for gradients when `require_grad`), keeping its id: a copy of the weights read on flex here,
+/// a helper's policy given the trainer's parameters in `shards.rs`.
+pub(crate) struct ReplaceValues {
+    /// One parameter's values after another.
+    pub values: std::vec::IntoIter<Vec<f32>>,
+    /// Where the new values live.
+    pub device: Device,
+    /// Whether they are tracked for gradients.
+    pub require_grad: bool,
+}
+
+impl ModuleMapper for ReplaceValues {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let (id, tensor, mapper) = param.consume();
+        let shape = tensor.shape();
+        let values = self.values.next().unwrap_or_default();
+        let mut value = Tensor::from_data(TensorData::new(values, shape), &self.device);
+        if self.require_grad {
+            value = value.require_grad();
+        }
+        Param::from_mapped_value(id, value, mapper)
+    }
+}
+
 /// The burnpack bytes of `model`'s weights, read from any device in one async transaction.
 pub(crate) async fn weights_bytes(
     model: &siams_policy::ActorCritic,
@@ -222,17 +247,6 @@ pub(crate) async fn weights_bytes(
             let t = param.val();
             let n = t.shape().num_elements();
             self.0.push(t.reshape([n]));
-        }
-    }
-    /// Replaces each parameter, in visiting order, by the values read, on flex.
-    struct Rebuild(std::vec::IntoIter<Vec<f32>>, Device);
-    impl ModuleMapper for Rebuild {
-        fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
-            let (id, tensor, mapper) = param.consume();
-            let shape = tensor.shape();
-            let values = self.0.next().unwrap_or_default();
-            let copy = Tensor::from_data(TensorData::new(values, shape), &self.1);
-            Param::from_mapped_value(id, copy, mapper)
         }
     }
     let mut collect = Collect(Vec::new());
@@ -248,9 +262,11 @@ pub(crate) async fn weights_bytes(
         .into_iter()
         .map(floats_of)
         .collect::<Result<Vec<_>, _>>()?;
-    let copy = model
-        .clone()
-        .map(&mut Rebuild(values.into_iter(), Device::flex()));
+    let copy = model.clone().map(&mut ReplaceValues {
+        values: values.into_iter(),
+        device: Device::flex(),
+        require_grad: false,
+    });
     copy.into_record()
         .into_bytes()
         .map(|b| b.to_vec())

@@ -22,7 +22,7 @@ use std::collections::HashMap;
 use std::future::Future;
 use std::pin::Pin;
 
-use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
+use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use siams_ltl::{Formula, Store};
@@ -34,6 +34,7 @@ use siams_spec::SPEC_DIM;
 
 use crate::batch::{HostBatch, HostObs, TaskSpace};
 use crate::bytes::{Reader, Writer};
+use crate::checkpoint::ReplaceValues;
 use crate::loss::{PpoInputs, ppo_loss_share};
 use crate::rollout::Rollout;
 use crate::{PpoConfig, TrainConfig, TrainError};
@@ -533,7 +534,11 @@ impl ShardWorker {
             .model
             .take()
             .ok_or_else(|| TrainError::Device("a helper lost its policy".to_owned()))?;
-        let model = model.map(&mut Load(params.into_iter(), self.device.clone()));
+        let model = model.map(&mut ReplaceValues {
+            values: params.into_iter(),
+            device: self.device.clone(),
+            require_grad: true,
+        });
         let result = self.gradient(&model, &s);
         self.model = Some(model);
         result.map(|g| g.encode())
@@ -618,19 +623,6 @@ fn check_fits(s: &ShardSamples, policy: &PolicyConfig) -> Result<(), TrainError>
         }
     }
     Ok(())
-}
-
-/// Replaces each parameter, in module order, by the values given, keeping its id.
-struct Load(std::vec::IntoIter<Vec<f32>>, Device);
-
-impl ModuleMapper for Load {
-    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
-        let (id, tensor, mapper) = param.consume();
-        let shape = tensor.shape();
-        let values = self.0.next().unwrap_or_default();
-        let value = Tensor::from_data(TensorData::new(values, shape), &self.1).require_grad();
-        Param::from_mapped_value(id, value, mapper)
-    }
 }
 
 /// `len` samples split into at most `shards` contiguous, non-empty parts whose sizes differ by
