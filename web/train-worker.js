@@ -6,7 +6,8 @@
 //               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
 // Messages out: {type: 'ready', info, heatmap, helpers?} (helpers, for a new or loaded run: {count,
 //               reason?}, its helper workers and why none) | {type: 'running'} | {type: 'paused', info}
-//               | {type: 'update', metrics, done, info, newTests} (the heatmap's new columns)
+//               | {type: 'update', metrics, done, info, newTests, helpers?} (newTests: the
+//               heatmap's new columns; helpers: {count: 0, reason} when a helper failed)
 //               | {type: 'policy', bytes}
 //               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
 //
@@ -189,7 +190,10 @@ async function run() {
       break;
     }
     info = r.info;
-    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests });
+    // A helper that failed cost the run its helpers: the trainer computes their shards now.
+    const lost = r.helpers_lost ? { count: 0, reason: r.helpers_lost } : undefined;
+    if (lost) stopHelpers(lost.reason);
+    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests, helpers: lost });
     const due = r.metrics.tests || r.metrics.update % POLICY_EVERY === 0;
     if (due && performance.now() - policySentAt >= POLICY_MIN_INTERVAL_MS) await sendPolicy();
     if (saveAfterStep) {

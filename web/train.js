@@ -227,12 +227,17 @@ export function startTraining() {
     downloadFile(bytes, name, 'application/octet-stream');
   }
 
+  /** Takes a message's `helpers` ({count, reason?}: the run's helper workers), if it has one. */
+  function takeHelpers(h) {
+    if (h) helpers = { count: h.count, reason: h.reason ?? null };
+  }
+
   function onMessage(m) {
     switch (m.type) {
       case 'ready':
         info = m.info;
         heatmap = m.heatmap;
-        if (m.helpers) helpers = { count: m.helpers.count, reason: m.helpers.reason ?? null };
+        takeHelpers(m.helpers);
         setStatus(running ? 'training' : `ready (${info.updates} updates)`);
         break;
       case 'running':
@@ -241,6 +246,7 @@ export function startTraining() {
         break;
       case 'update': {
         info = m.info;
+        takeHelpers(m.helpers);
         // Only the heatmap's new columns travel with an update.
         heatmap.tests.push(...m.newTests);
         const metrics = m.metrics;

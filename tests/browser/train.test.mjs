@@ -130,26 +130,82 @@ test('WebGPU: a software adapter is passed over unless asked for; asked for, the
   }
 });
 
+/**
+ * A 3-update CPU run with 2 shards a minibatch, with at most `maxHelpers` helper workers (unset:
+ * the worker's limit); `breakHelpers` (optional) is `'start'` or a number n: the training
+ * worker's helper workers then fail to start, or the helper fails at its n-th shard.
+ *
+ * @returns {Promise<{state, label, reason, bytes}>} the panel's state, backend label and reason
+ *   at the end, and the checkpoint's bytes.
+ */
+async function twoShardRun(maxHelpers, breakHelpers) {
+  const { page, errors } = await openPage(browser);
+  await page.evaluate((n) => window.siamsTrain.setMaxHelpers(n), maxHelpers);
+  if (breakHelpers !== undefined) await page.evaluate(breakHelperWorkers, breakHelpers);
+  await fillForm(page, { ...SMALL, 'train-workers': 2, 'train-test-every': 0, 'train-total': 3 * 4 * 32 });
+  await page.getByTestId('train-backend').selectOption('cpu');
+  await page.getByTestId('train-start').click();
+  await waitTrain(page, (s) => s.updates === 3 && !s.running, null, TRAIN_MS);
+  const state = await trainState(page);
+  const label = await page.getByTestId('train-backend-label').textContent();
+  const reason = await page.getByTestId('train-backend-reason').textContent();
+  // The download goes when its page does.
+  const bytes = readFileSync(await saveCheckpoint(page));
+  assert.deepEqual(errors, []);
+  await page.close();
+  return { state, label, reason, bytes };
+}
+
+/**
+ * Runs in the page: from now on the training worker (web/train-worker.js) starts with a module
+ * that replaces its `Worker`, so that its helper workers fail — to load (`how === 'start'`: a
+ * script that is not there), or at their `how`-th shard (the helper is stopped and an error
+ * event raised, as when a browser kills a worker).
+ */
+function breakHelperWorkers(how) {
+  const patch = `
+    const Real = self.Worker;
+    const how = ${JSON.stringify(how)};
+    self.Worker = class extends Real {
+      constructor(url, options) {
+        if (how === 'start') {
+          super(new URL('./no-such-shard-worker.js', url), options);
+          return;
+        }
+        super(url, options);
+        let shards = 0;
+        const post = this.postMessage.bind(this);
+        this.postMessage = (message, transfer) => {
+          if (message.type === 'compute' && ++shards === how) {
+            this.terminate();
+            this.dispatchEvent(new ErrorEvent('error', { message: 'stopped by the test' }));
+            return;
+          }
+          post(message, transfer);
+        };
+      }
+    };`;
+  const module = (text) => URL.createObjectURL(new Blob([text], { type: 'text/javascript' }));
+  const patchUrl = module(patch);
+  const Real = window.Worker;
+  window.Worker = class extends Real {
+    constructor(url, options) {
+      const href = String(url);
+      // Static imports run in order: the patch, then the training worker itself.
+      if (href.endsWith('/train-worker.js')) {
+        super(module(`import ${JSON.stringify(patchUrl)};\nimport ${JSON.stringify(href)};`), options);
+      } else {
+        super(url, options);
+      }
+    }
+  };
+}
+
 test('CPU workers: a run whose minibatches are shared with a helper worker trains as the training worker alone does, and resumes with it', async () => {
   // The same 3-update run with 2 shards a minibatch: once with a helper worker (its own wasm
   // instance), once with none (the training worker computes both shards in turn).
-  const run = async (maxHelpers) => {
-    const { page, errors } = await openPage(browser);
-    await page.evaluate((n) => window.siamsTrain.setMaxHelpers(n), maxHelpers);
-    await fillForm(page, { ...SMALL, 'train-workers': 2, 'train-test-every': 0, 'train-total': 3 * 4 * 32 });
-    await page.getByTestId('train-backend').selectOption('cpu');
-    await page.getByTestId('train-start').click();
-    await waitTrain(page, (s) => s.updates === 3 && !s.running, null, TRAIN_MS);
-    const state = await trainState(page);
-    const label = await page.getByTestId('train-backend-label').textContent();
-    // The download goes when its page does.
-    const bytes = readFileSync(await saveCheckpoint(page));
-    assert.deepEqual(errors, []);
-    await page.close();
-    return { state, label, bytes };
-  };
-  const helped = await run(undefined);
-  const alone = await run(0);
+  const helped = await twoShardRun(undefined);
+  const alone = await twoShardRun(0);
   assert.equal(helped.state.config.ppo.shards, 2);
   assert.equal(helped.state.helpers, 1, 'one helper worker');
   assert.match(helped.label, /2 workers, 2 shards/);
@@ -168,6 +224,19 @@ test('CPU workers: a run whose minibatches are shared with a helper worker train
   await waitTrain(page, (s) => s.updates === 5 && !s.running, null, TRAIN_MS);
   assert.deepEqual(errors, []);
   await page.close();
+});
+
+test('CPU workers: a helper worker that fails to start, or fails mid-run, leaves its shards to the training worker, which says so and trains to the same checkpoint', async () => {
+  const alone = await twoShardRun(0);
+  const unstarted = await twoShardRun(undefined, 'start');
+  const stopped = await twoShardRun(undefined, 3);
+  for (const [name, run, why] of [['unstarted', unstarted, /a helper worker failed/], ['stopped', stopped, /stopped by the test/]]) {
+    assert.equal(run.state.helpers, 0, `${name}: no helper worker left`);
+    assert.match(run.label, /1 worker, 2 shards/, name);
+    assert.match(run.reason, /no helper workers/, name);
+    assert.match(run.reason, why, name);
+    assert.ok(run.bytes.equals(alone.bytes), `${name}: the checkpoint of the training worker alone, byte for byte`);
+  }
 });
 
 test('the CPU workers field defaults to one per core (at most 4) for pixels and to 1 for state, and keeps a typed value', async () => {

@@ -55,7 +55,9 @@ pub trait ShardPool: Send {
 
     /// Hands `request` (the bytes of `encode_request`) to helper `helper`. The work must
     /// start when this is called, not when the future is first polled: the trainer computes
-    /// its own shard before it awaits the helpers'.
+    /// its own shard before it awaits the helpers'. An error (or an answer that does not
+    /// decode) costs the trainer its pool: it computes that shard and every later one itself
+    /// (`Trainer::take_pool_failure` says why).
     fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture;
 }
 

@@ -582,6 +582,76 @@ fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
     assert_eq!(outputs(&alone), outputs(&helped));
 }
 
+/// A pool whose helpers answer through a [`ThreadPool`](crate::shards::ThreadPool) until
+/// its `works`-th request, and from then on fail (`garbage`: answer bytes that do not decode).
+struct FailingPool {
+    threads: crate::shards::ThreadPool,
+    calls: std::sync::atomic::AtomicUsize,
+    works: usize,
+    garbage: bool,
+}
+
+impl ShardPool for FailingPool {
+    fn helpers(&self) -> usize {
+        self.threads.helpers()
+    }
+
+    fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture {
+        let call = self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        if call < self.works {
+            return self.threads.compute(helper, request);
+        }
+        let answer = if self.garbage {
+            Ok(vec![7; 12])
+        } else {
+            Err(format!("helper {helper} was stopped"))
+        };
+        Box::pin(std::future::ready(answer))
+    }
+}
+
+/// A helper that fails mid-run, with an error or with an answer that does not decode, costs
+/// the run its pool and nothing else: the trainer computes those shards itself, the run's
+/// bits are the trainer's alone, and it says once why the pool went.
+#[test]
+fn a_failing_helper_costs_the_pool_not_the_run() {
+    let start = Trainer::new(sharded(3))
+        .unwrap()
+        .checkpoint_blocking()
+        .unwrap();
+    let mut alone = Trainer::from_checkpoint(&start).unwrap();
+    let mut expected = Vec::new();
+    for _ in 0..3 {
+        expected.push(losses(&alone.step_blocking().unwrap()));
+    }
+    for garbage in [false, true] {
+        let mut helped = Trainer::from_checkpoint(&start).unwrap();
+        let threads = crate::shards::ThreadPool::new(helped.config(), 2).unwrap();
+        // The fifth request fails: in the first update's third minibatch.
+        let pool = FailingPool {
+            threads,
+            calls: Default::default(),
+            works: 4,
+            garbage,
+        };
+        helped.set_shard_pool(Box::new(pool));
+        assert!(helped.has_shard_pool());
+        let first = helped.step_blocking().unwrap();
+        assert!(!helped.has_shard_pool(), "the pool is let go");
+        let why = helped.take_pool_failure().expect("a reason");
+        let expected_why = if garbage { "gradient" } else { "was stopped" };
+        assert!(why.contains(expected_why), "{why}");
+        assert_eq!(helped.take_pool_failure(), None, "said once");
+        let mut got = vec![losses(&first)];
+        for _ in 1..3 {
+            got.push(losses(&helped.step_blocking().unwrap()));
+        }
+        assert_eq!(helped.take_pool_failure(), None);
+        assert_eq!(got, expected, "garbage: {garbage}");
+        assert_eq!(parameter_bits(&alone), parameter_bits(&helped));
+    }
+}
+
 /// The shards' gradients add up to the minibatch's, and their loss terms to its terms.
 #[test]
 fn sharded_gradients_add_up_to_the_minibatch_gradient() {

@@ -229,6 +229,8 @@ pub struct Trainer {
     gathered: Gathered,
     /// Where shards `1..` of each minibatch are computed (`ppo.shards > 1`; none: here).
     pub(crate) pool: Option<Box<dyn ShardPool>>,
+    /// Why the pool was let go, until [`Trainer::take_pool_failure`] takes it.
+    pool_failure: Option<String>,
 }
 
 impl Trainer {
@@ -303,6 +305,7 @@ impl Trainer {
             rollout: Rollout::default(),
             gathered: Gathered::default(),
             pool: None,
+            pool_failure: None,
         })
     }
 
@@ -447,6 +450,19 @@ impl Trainer {
     /// 1`; the page's helper workers). Results do not change: only where shards are computed.
     pub fn set_shard_pool(&mut self, pool: Box<dyn ShardPool>) {
         self.pool = Some(pool);
+        self.pool_failure = None;
+    }
+
+    /// Whether a pool is set (and has not failed).
+    pub fn has_shard_pool(&self) -> bool {
+        self.pool.is_some()
+    }
+
+    /// Why the shard pool was let go, once: a helper that fails (no answer, or one that does
+    /// not decode) costs the run its pool, and its shards and every later one are computed
+    /// here, so the run's numbers stay those it would have had.
+    pub fn take_pool_failure(&mut self) -> Option<String> {
+        self.pool_failure.take()
     }
 
     /// [`Trainer::step`], blocking on the future (native only).
@@ -701,7 +717,8 @@ impl Trainer {
 
     /// One minibatch's gradient in `ppo.shards` shards (see `shards.rs`): shards `1..` go to the
     /// pool's helpers when there are some, shard 0 is computed here meanwhile, and the
-    /// gradients are added in shard order. `advantages` are the minibatch's, in `chunk` order.
+    /// gradients are added in shard order; a shard a helper fails to answer is computed here,
+    /// and the pool let go. `advantages` are the minibatch's, in `chunk` order.
     pub(crate) async fn sharded_gradient(
         &mut self,
         chunk: &[usize],
@@ -724,9 +741,9 @@ impl Trainer {
             pending.push(match (&self.pool, &params) {
                 (Some(pool), Some(params)) => {
                     let request = shards::encode_request(params, &samples(self, range));
-                    Ok(pool.compute((k - 1) % helpers, request))
+                    Some(pool.compute((k - 1) % helpers, request))
                 }
-                _ => Err(range.clone()),
+                _ => None,
             });
         }
         let local = |t: &mut Trainer, range: &Range<usize>| {
@@ -739,12 +756,23 @@ impl Trainer {
         };
         let mut total = local(self, &parts[0])?;
         let count = shards::parameter_count(&self.model);
-        for shard in pending {
-            let g = match shard {
-                Ok(future) => {
-                    ShardGradient::decode(&future.await.map_err(TrainError::Device)?, count)?
+        for (shard, range) in pending.into_iter().zip(parts.iter().skip(1)) {
+            let answer = match shard {
+                Some(future) => Some(future.await.and_then(|bytes| {
+                    ShardGradient::decode(&bytes, count).map_err(|e| e.to_string())
+                })),
+                None => None,
+            };
+            let g = match answer {
+                Some(Ok(g)) => g,
+                Some(Err(why)) => {
+                    // The first failure lets the pool go; the shard is computed here.
+                    if self.pool.take().is_some() {
+                        self.pool_failure = Some(why);
+                    }
+                    local(self, range)?
                 }
-                Err(range) => local(self, &range)?,
+                None => local(self, range)?,
             };
             total.add(g)?;
         }

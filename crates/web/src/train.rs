@@ -56,6 +56,9 @@ pub struct Progress {
     pub metrics: UpdateMetrics,
     /// Whether the run reached its step budget.
     pub done: bool,
+    /// Why the run's helper workers were let go during this update (one failed: their shards
+    /// are computed by the training worker from now on, to the same numbers); `null` if not.
+    pub helpers_lost: Option<String>,
 }
 
 /// A curriculum task, as the heatmap's row.
@@ -177,6 +180,7 @@ impl TrainSession {
         Ok(Progress {
             metrics,
             done: self.trainer.done(),
+            helpers_lost: self.trainer.take_pool_failure(),
         })
     }
 
