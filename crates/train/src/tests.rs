@@ -555,17 +555,22 @@ fn parameter_bits(trainer: &Trainer) -> Vec<u32> {
         .collect()
 }
 
+/// The checkpoint of a new 3-shard run, for runs compared bit for bit to start from: a
+/// policy's initial weights come from the device's seeded generator, which tests running beside
+/// the caller draw from too.
+fn sharded_start() -> Vec<u8> {
+    Trainer::new(sharded(3))
+        .unwrap()
+        .checkpoint_blocking()
+        .unwrap()
+}
+
 /// Shards computed by helper threads (their own policies and formula stores, sent the
 /// parameters and samples as bytes) give the bits of the same shards computed by the trainer
 /// in turn: where shards are computed does not change a run.
 #[test]
 fn helper_threads_train_bit_for_bit_as_the_trainer_alone() {
-    // Both from one checkpoint: a policy's initial weights come from the device's seeded
-    // generator, which tests running beside this one draw from too.
-    let start = Trainer::new(sharded(3))
-        .unwrap()
-        .checkpoint_blocking()
-        .unwrap();
+    let start = sharded_start();
     let mut alone = Trainer::from_checkpoint(&start).unwrap();
     let mut helped = Trainer::from_checkpoint(&start).unwrap();
     let pool = crate::shards::ThreadPool::new(helped.config(), 2).unwrap();
@@ -615,10 +620,7 @@ impl ShardPool for FailingPool {
 /// bits are the trainer's alone, and it says once why the pool went.
 #[test]
 fn a_failing_helper_costs_the_pool_not_the_run() {
-    let start = Trainer::new(sharded(3))
-        .unwrap()
-        .checkpoint_blocking()
-        .unwrap();
+    let start = sharded_start();
     let mut alone = Trainer::from_checkpoint(&start).unwrap();
     let mut expected = Vec::new();
     for _ in 0..3 {
@@ -635,9 +637,9 @@ fn a_failing_helper_costs_the_pool_not_the_run() {
             garbage,
         };
         helped.set_shard_pool(Box::new(pool));
-        assert!(helped.has_shard_pool());
+        assert!(helped.pool.is_some());
         let first = helped.step_blocking().unwrap();
-        assert!(!helped.has_shard_pool(), "the pool is let go");
+        assert!(helped.pool.is_none(), "the pool is let go");
         let why = helped.take_pool_failure().expect("a reason");
         let expected_why = if garbage { "gradient" } else { "was stopped" };
         assert!(why.contains(expected_why), "{why}");

@@ -453,11 +453,6 @@ impl Trainer {
         self.pool_failure = None;
     }
 
-    /// Whether a pool is set (and has not failed).
-    pub fn has_shard_pool(&self) -> bool {
-        self.pool.is_some()
-    }
-
     /// Why the shard pool was let go, once: a helper that fails (no answer, or one that does
     /// not decode) costs the run its pool, and its shards and every later one are computed
     /// here, so the run's numbers stay those it would have had.
@@ -757,22 +752,20 @@ impl Trainer {
         let mut total = local(self, &parts[0])?;
         let count = shards::parameter_count(&self.model);
         for (shard, range) in pending.into_iter().zip(parts.iter().skip(1)) {
-            let answer = match shard {
-                Some(future) => Some(future.await.and_then(|bytes| {
-                    ShardGradient::decode(&bytes, count).map_err(|e| e.to_string())
-                })),
-                None => None,
-            };
-            let g = match answer {
-                Some(Ok(g)) => g,
-                Some(Err(why)) => {
-                    // The first failure lets the pool go; the shard is computed here.
-                    if self.pool.take().is_some() {
-                        self.pool_failure = Some(why);
-                    }
-                    local(self, range)?
-                }
+            let g = match shard {
                 None => local(self, range)?,
+                Some(future) => match future.await.and_then(|bytes| {
+                    ShardGradient::decode(&bytes, count).map_err(|e| e.to_string())
+                }) {
+                    Ok(g) => g,
+                    Err(why) => {
+                        // The first failure lets the pool go; the shard is computed here.
+                        if self.pool.take().is_some() {
+                            self.pool_failure = Some(why);
+                        }
+                        local(self, range)?
+                    }
+                },
             };
             total.add(g)?;
         }
