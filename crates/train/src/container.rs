@@ -83,6 +83,7 @@ pub(crate) fn decode(format: &Format, bytes: &[u8]) -> Result<Vec<Vec<u8>>, Trai
     }
     if bytes.len() < HEADER_LEN {
         return Err(TrainError::Truncated {
+            name: format.name,
             expected: HEADER_LEN as u64,
             got: bytes.len() as u64,
         });
@@ -102,7 +103,9 @@ pub(crate) fn decode(format: &Format, bytes: &[u8]) -> Result<Vec<Vec<u8>>, Trai
     let have = (bytes.len() - HEADER_LEN) as u64;
     if have < len {
         return Err(TrainError::Truncated {
-            expected: HEADER_LEN as u64 + len,
+            name: format.name,
+            // The length field is the file's: any u64, so the sum may not fit.
+            expected: (HEADER_LEN as u64).saturating_add(len),
             got: bytes.len() as u64,
         });
     }
@@ -115,22 +118,24 @@ pub(crate) fn decode(format: &Format, bytes: &[u8]) -> Result<Vec<Vec<u8>>, Trai
     }
     let payload = &bytes[HEADER_LEN..];
     if checksum(payload) != u64_at(bytes, 20) {
-        return Err(TrainError::Corrupted(
-            "the checksum does not match: the file was altered after it was written".into(),
-        ));
+        return Err(TrainError::Corrupted(format!(
+            "the checksum does not match: the {} was altered after it was written",
+            format.name
+        )));
     }
     let mut sections = Vec::with_capacity(format.tags.len());
     let mut at = 0usize;
     for tag in format.tags {
-        let name = String::from_utf8_lossy(*tag);
+        let section = String::from_utf8_lossy(*tag);
+        let file = format.name;
         if payload.len() < at + 12 {
             return Err(TrainError::Corrupted(format!(
-                "section `{name}` is missing"
+                "the {file}'s section `{section}` is missing"
             )));
         }
         if &payload[at..at + 4] != *tag {
             return Err(TrainError::Corrupted(format!(
-                "expected section `{name}`, found `{}`",
+                "the {file}'s section `{section}` was expected, `{}` found",
                 String::from_utf8_lossy(&payload[at..at + 4])
             )));
         }
@@ -140,14 +145,19 @@ pub(crate) fn decode(format: &Format, bytes: &[u8]) -> Result<Vec<Vec<u8>>, Trai
             .ok()
             .and_then(|n| at.checked_add(n))
             .filter(|&end| end <= payload.len())
-            .ok_or_else(|| TrainError::Corrupted(format!("section `{name}` runs past the end")))?;
+            .ok_or_else(|| {
+                TrainError::Corrupted(format!(
+                    "the {file}'s section `{section}` runs past its end"
+                ))
+            })?;
         sections.push(payload[at..end].to_vec());
         at = end;
     }
     if at != payload.len() {
-        return Err(TrainError::Corrupted(
-            "unexpected bytes after the last section".into(),
-        ));
+        return Err(TrainError::Corrupted(format!(
+            "unexpected bytes after the {}'s last section",
+            format.name
+        )));
     }
     Ok(sections)
 }

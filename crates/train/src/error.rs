@@ -62,17 +62,19 @@ pub enum TrainError {
         /// Why that version is gone, when it is known (starts with `: `), else empty.
         reason: &'static str,
     },
-    /// The checkpoint ends early: it was cut off while being written or copied.
-    #[error("truncated checkpoint: expected {expected} bytes, got {got}")]
+    /// A checkpoint or policy file ends early: it was cut off while being written or copied.
+    #[error("truncated {name}: expected {expected} bytes, got {got}")]
     Truncated {
-        /// How many bytes the header promises (or the header's own size).
+        /// The kind of file ("checkpoint", "policy file").
+        name: &'static str,
+        /// How many bytes the header promises (or the header's own size), at most `u64::MAX`.
         expected: u64,
         /// How many there are.
         got: u64,
     },
-    /// The checkpoint's bytes were altered after it was written (checksum mismatch or a
-    /// malformed section).
-    #[error("corrupted checkpoint: {0}")]
+    /// A checkpoint's, policy file's or shard message's bytes were altered after they were
+    /// written (checksum mismatch or a malformed section); the text says which.
+    #[error("corrupted data: {0}")]
     Corrupted(String),
     /// A well-formed checkpoint whose parts do not fit together (e.g. weights of another
     /// method or observation mode than its configuration builds).

@@ -104,11 +104,21 @@ fn a_defective_policy_file_is_an_error_saying_what_is_wrong() {
     let err = |bytes: &[u8]| read_policy(bytes).expect_err("an error").to_string();
 
     assert!(err(b"PK\x03\x04 a zip").contains("neither `SIAMSCKP` nor `SIAMSPOL`"));
-    assert!(err(&file[..file.len() - 3]).contains("truncated"));
+    let cut = err(&file[..file.len() - 3]);
+    assert!(cut.starts_with("truncated policy file"), "{cut}");
+    // A length field near u64::MAX (a fuzzer's find: the expected size overflowed).
+    let mut huge = file.clone();
+    huge[12..20].copy_from_slice(&(u64::MAX - 3).to_le_bytes());
+    let e = err(&huge);
+    assert!(e.contains(&format!("expected {} bytes", u64::MAX)), "{e}");
     let mut flipped = file.clone();
     let at = flipped.len() - 10;
     flipped[at] ^= 1;
-    assert!(err(&flipped).contains("checksum"));
+    let e = err(&flipped);
+    assert!(
+        e.contains("checksum") && e.contains("the policy file was altered"),
+        "{e}"
+    );
     let mut version = file.clone();
     version[8..12].copy_from_slice(&9u32.to_le_bytes());
     assert!(

@@ -211,7 +211,10 @@ fn bad_checkpoints_say_what_is_wrong() {
     assert_eq!(err(b""), not_a);
     assert!(matches!(err(&good[..20]), TrainError::Truncated { .. }));
     let cut = err(&good[..good.len() - 7]);
-    assert!(matches!(cut, TrainError::Truncated { expected, got } if expected == got + 7));
+    assert!(matches!(
+        cut,
+        TrainError::Truncated { name: "checkpoint", expected, got } if expected == got + 7
+    ));
 
     let mut version = good.clone();
     version[8..12].copy_from_slice(&7u32.to_le_bytes());
