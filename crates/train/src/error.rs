@@ -73,7 +73,7 @@ pub enum TrainError {
         got: u64,
     },
     /// A checkpoint's, policy file's or shard message's bytes were altered after they were
-    /// written (checksum mismatch or a malformed section); the text says which.
+    /// written (checksum mismatch or a malformed section).
     #[error("corrupted data: {0}")]
     Corrupted(String),
     /// A well-formed checkpoint whose parts do not fit together (e.g. weights of another
