@@ -30,7 +30,7 @@
 
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, Device, Tensor, TensorData, Transaction};
+use burn::tensor::{Bytes, DType, Device, Tensor, TensorData, Transaction};
 
 use siams_policy::ActorCritic;
 
@@ -202,14 +202,36 @@ pub(crate) fn load_weights(
     bytes: Vec<u8>,
     config: &TrainConfig,
 ) -> Result<ActorCritic, TrainError> {
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes))
-        .map_err(|e| TrainError::Corrupted(format!("the weights do not read: {e}")))?;
+    check_all_f32(&bytes)?;
+    let record =
+        ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes)).map_err(weights_do_not_read)?;
     model.try_load_record(record).map_err(|e| {
         TrainError::Mismatch(format!(
             "the weights do not fit a {:?} policy with {:?} observations: {e}",
             config.method, config.obs
         ))
     })
+}
+
+/// The error of a weights section that is not burnpack.
+fn weights_do_not_read(e: impl std::fmt::Display) -> TrainError {
+    TrainError::Corrupted(format!("the weights do not read: {e}"))
+}
+
+/// Refuses a weights section holding a tensor of another type than f32, the only one siams
+/// writes: burn's record loader panics on an integer or boolean tensor where a float
+/// parameter goes (a fuzzer's find), and would keep a float one of another width.
+fn check_all_f32(bytes: &[u8]) -> Result<(), TrainError> {
+    let tensors = burn_pack::Reader::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+        .and_then(burn_pack::Reader::into_tensors)
+        .map_err(weights_do_not_read)?;
+    match tensors.iter().find(|t| t.dtype != DType::F32) {
+        Some(t) => Err(TrainError::Corrupted(format!(
+            "the weights hold `{}` as {:?}, not f32",
+            t.name, t.dtype
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Replaces each float parameter, in module order, by the values given (on `device`, tracked

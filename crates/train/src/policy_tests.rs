@@ -154,4 +154,13 @@ fn a_defective_policy_file_is_an_error_saying_what_is_wrong() {
         .unwrap()
         .to_string();
     assert!(e.contains("do not fit"), "{e}");
+
+    // Weights of another type than f32 (a fuzzer's find: burn's loader panicked on them).
+    let mut ints = parts.clone();
+    ints.weights = crate::tests::weights_retyped(&parts.weights, burn::tensor::DType::I32);
+    let ints = ints.to_bytes().unwrap();
+    let e = Agent::from_bytes(&ints, 0).err().unwrap().to_string();
+    assert!(e.contains("as I32, not f32"), "{e}");
+    let e = Trainer::from_policy(&ints).err().unwrap().to_string();
+    assert!(e.contains("as I32, not f32"), "{e}");
 }

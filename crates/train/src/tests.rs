@@ -1,7 +1,7 @@
 //! Trainer-level tests: steps, tests, evaluation and checkpoints on tiny configurations.
 
 use burn::module::Module;
-use burn::tensor::Device;
+use burn::tensor::{Bytes, DType, Device};
 use siams_env::{ObsMode, Scenario};
 use siams_ltl::Store;
 use siams_policy::{GraphBatch, Method, Obs, PolicyInput, onehot_next, spec_tensor};
@@ -279,6 +279,35 @@ fn bad_checkpoints_say_what_is_wrong() {
         ],
     });
     assert!(matches!(err(&garbage_weights), TrainError::Corrupted(_)));
+    for dtype in [DType::I32, DType::U32] {
+        let other_type = encode(&Parts {
+            sections: [
+                sections[0].clone(),
+                sections[1].clone(),
+                weights_retyped(&sections[2], dtype),
+                sections[3].clone(),
+            ],
+        });
+        let e = err(&other_type);
+        assert!(matches!(e, TrainError::Corrupted(_)), "{e}");
+        assert!(
+            e.to_string().contains(&format!("as {dtype:?}, not f32")),
+            "{e}"
+        );
+    }
+}
+
+/// The burnpack `weights` with their first tensor's type changed to `dtype` (of f32's size,
+/// so that the file stays well-formed): what a fuzzer found burn's record loader panic on.
+pub(crate) fn weights_retyped(weights: &[u8], dtype: DType) -> Vec<u8> {
+    let reader = burn_pack::Reader::from_bytes(Bytes::from_bytes_vec(weights.to_vec())).unwrap();
+    let mut tensors = reader.into_tensors().unwrap();
+    let (name, _, shape, id, bytes) = tensors.remove(0).into_parts().unwrap();
+    tensors.insert(0, burn_pack::Tensor::new(name, dtype, shape, id, bytes));
+    burn_pack::Writer::new(tensors)
+        .into_bytes()
+        .unwrap()
+        .to_vec()
 }
 
 #[test]
