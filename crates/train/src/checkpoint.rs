@@ -202,9 +202,10 @@ pub(crate) fn load_weights(
     bytes: Vec<u8>,
     config: &TrainConfig,
 ) -> Result<ActorCritic, TrainError> {
-    check_all_f32(&bytes)?;
-    let record =
-        ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes)).map_err(weights_do_not_read)?;
+    // Shared, so that the check reads the same buffer as the record (a clone is a count).
+    let bytes = Bytes::from_bytes_vec(bytes).shared();
+    check_all_f32(bytes.clone())?;
+    let record = ModuleRecord::from_bytes(bytes).map_err(weights_do_not_read)?;
     model.try_load_record(record).map_err(|e| {
         TrainError::Mismatch(format!(
             "the weights do not fit a {:?} policy with {:?} observations: {e}",
@@ -221,8 +222,8 @@ fn weights_do_not_read(e: impl std::fmt::Display) -> TrainError {
 /// Refuses a weights section holding a tensor of another type than f32, the only one siams
 /// writes: burn's record loader panics on an integer or boolean tensor where a float
 /// parameter goes (a fuzzer's find), and would keep a float one of another width.
-fn check_all_f32(bytes: &[u8]) -> Result<(), TrainError> {
-    let tensors = burn_pack::Reader::from_bytes(Bytes::from_bytes_vec(bytes.to_vec()))
+fn check_all_f32(bytes: Bytes) -> Result<(), TrainError> {
+    let tensors = burn_pack::Reader::from_bytes(bytes)
         .and_then(burn_pack::Reader::into_tensors)
         .map_err(weights_do_not_read)?;
     match tensors.iter().find(|t| t.dtype != DType::F32) {
