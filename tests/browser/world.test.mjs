@@ -58,6 +58,27 @@ test('the camera image has the same bytes as the native renderer', async () => {
   await page.close();
 });
 
+test('where each letter is checked the camera shows its sign, with the native bytes', async () => {
+  // Regression: the signs were culled as back faces and the camera never showed a letter.
+  const { page, errors } = await openPage(browser);
+  await setTask(page, FIXTURE.formula);
+  await resetWith(page, FIXTURE.seed);
+  const left = await driveFixture(page);
+  assert.equal(left.status, 'true');
+  assert.equal(await page.evaluate(() => window.siamsWorld.cameraChecksum()), FIXTURE.letter_cameras.left.checksum);
+  const right = FIXTURE.letter_cameras.right;
+  await setTask(page, right.formula);
+  await resetWith(page, right.seed);
+  await page.evaluate(() => {
+    const autopilot = document.querySelector('[data-testid="world-autopilot"]');
+    for (let i = 0; i < 400 && !window.siamsWorld.state().done; i += 1) autopilot.click();
+  });
+  assert.equal((await page.evaluate(() => window.siamsWorld.state())).status, 'true');
+  assert.equal(await page.evaluate(() => window.siamsWorld.cameraChecksum()), right.checksum);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('dragging a detectable area changes its spec values', async () => {
   const { page, errors } = await openPage(browser);
   await setTask(page, FIXTURE.formula);

@@ -68,6 +68,9 @@ pub const START_HALF_SPREAD: Vec2 = Vec2::new(0.5, 0.3);
 pub const LETTER_SIZE: Vec2 = Vec2::new(1.6, 0.8);
 /// The height of the letters' lower edge (m).
 pub const LETTER_BOTTOM: f32 = 1.1;
+/// How far each sign stands out from its wall into the room (m), so the wall never shows
+/// through it.
+pub const LETTER_INSET: f32 = 0.01;
 
 /// The navigation symbols (paper §VI-B), in the world's fixed order.
 pub const SYMBOLS: [&str; 4] = [
@@ -88,6 +91,10 @@ pub const WALL: Rgb = [176, 168, 150];
 pub const FLOOR: Rgb = [92, 92, 96];
 /// The sky's colour (the map's background).
 pub const SKY: Rgb = [150, 190, 225];
+/// The letters' ink (the glyphs' colour on the signs).
+pub const LETTER_INK: Rgb = [20, 20, 20];
+/// The signs' background colour, around the glyphs.
+pub const LETTER_PAPER: Rgb = [245, 245, 240];
 /// The agent's marker colour.
 pub const AGENT: Rgb = [240, 200, 40];
 
@@ -205,28 +212,27 @@ fn build_scene() -> Scene {
         );
     }
     let (half_width, top) = (LETTER_SIZE.x / 2.0, LETTER_BOTTOM + LETTER_SIZE.y);
-    let inset = 0.01;
     for (text, anchor) in [
         ("LE", letter_anchor(LETTER_LEFT)),
         ("RI", letter_anchor(LETTER_RIGHT)),
     ] {
-        // Seen from the room, the sign's right-hand side is the normal turned clockwise.
-        let right = Vec2::new(anchor.normal.y, -anchor.normal.x);
-        let base = anchor.position + anchor.normal * inset;
+        // A viewer in the room facing the sign looks along −normal; their right-hand side is
+        // that direction turned clockwise, (−n.y, n.x). `Quad::vertical` from the viewer's left
+        // end to their right end faces them and reads from left to right.
+        let right = Vec2::new(-anchor.normal.y, anchor.normal.x);
+        let base = anchor.position + anchor.normal * LETTER_INSET;
         let (left_end, right_end) = (base - right * half_width, base + right * half_width);
-        let surface = match Texture::text(text, [20, 20, 20], [245, 245, 240], 4) {
+        let surface = match Texture::text(text, LETTER_INK, LETTER_PAPER, 4) {
             Ok(texture) => Surface::Textured(scene.add_texture(texture)),
-            Err(_) => Surface::Flat([245, 245, 240]),
+            Err(_) => Surface::Flat(LETTER_PAPER),
         };
-        scene.add_quad(Quad {
-            corners: [
-                left_end.extend(LETTER_BOTTOM),
-                right_end.extend(LETTER_BOTTOM),
-                right_end.extend(top),
-                left_end.extend(top),
-            ],
+        scene.add_quad(Quad::vertical(
+            left_end,
+            right_end,
+            LETTER_BOTTOM,
+            top,
             surface,
-        });
+        ));
     }
     scene
 }

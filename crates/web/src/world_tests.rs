@@ -75,6 +75,41 @@ fn the_fixture_camera_checksum_is_the_native_one() {
     assert!(rgba.chunks(4).all(|px| px[3] == 255));
 }
 
+/// The number of camera pixels showing a sign's ink (lit as the signs face, ±x).
+fn ink_pixels(s: &mut WorldSession) -> usize {
+    let inks = [glam::Vec3::X, glam::Vec3::NEG_X]
+        .map(|normal| siams_render::shade(siams_env::nav::LETTER_INK, normal));
+    s.camera_rgba()
+        .chunks(4)
+        .filter(|px| inks.iter().any(|ink| px[..3] == ink[..]))
+        .count()
+}
+
+/// Regression: the signs were culled as back faces, so no camera image showed a letter.
+#[test]
+fn where_each_letter_is_checked_the_camera_shows_it_with_the_fixture_bytes() {
+    let f = fixture();
+    let cameras = &f["letter_cameras"];
+    let mut s = nav();
+    s.set_formula(f["formula"].as_str().unwrap()).unwrap();
+    assert_eq!(replay(&mut s, &f), Status::True);
+    assert!(ink_pixels(&mut s) > 50, "{}", ink_pixels(&mut s));
+    assert_eq!(
+        s.camera_checksum(),
+        cameras["left"]["checksum"].as_str().unwrap()
+    );
+
+    let right = &cameras["right"];
+    s.set_formula(right["formula"].as_str().unwrap()).unwrap();
+    s.reset(right["seed"].as_u64().unwrap());
+    while !s.state().done {
+        s.autopilot().unwrap();
+    }
+    assert_eq!(s.state().status, Status::True);
+    assert!(ink_pixels(&mut s) > 50, "{}", ink_pixels(&mut s));
+    assert_eq!(s.camera_checksum(), right["checksum"].as_str().unwrap());
+}
+
 #[test]
 fn keys_map_to_each_worlds_actions() {
     let s = nav();
