@@ -116,8 +116,8 @@ struct TrainArgs {
     /// symbol].
     #[arg(long)]
     curriculum: Option<siams_train::CurriculumKind>,
-    /// The observations: pixels (the 80×60 camera, the paper's) or state (the world as the
-    /// camera sees it, as numbers) [default: pixels].
+    /// The observations: pixels (the 80×60 camera, the paper's) or state (the full state of
+    /// the world as numbers, no spec or task) [default: pixels].
     #[arg(long)]
     obs: Option<siams_env::ObsMode>,
     /// Stop after this many environment steps [default: the scenario's budget in the paper:

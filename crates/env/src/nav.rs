@@ -399,8 +399,8 @@ impl World for NavWorld {
             .unwrap_or(Action::Discrete(0))
     }
 
-    /// The navigation state: what the camera could see, as numbers, egocentric and scaled to
-    /// about `[-1, 1]`. Nothing in it depends on a mapping specification or on the task.
+    /// The navigation state: the agent's absolute pose and every landmark in every direction
+    /// (not only those in the camera's 75° view), egocentric and scaled to about `[-1, 1]`. Nothing in it depends on a mapping specification or on the task.
     ///
     /// | index | value |
     /// |---|---|

@@ -45,15 +45,16 @@ pub const PIXELS_LEN: usize = (OBS_WIDTH * OBS_HEIGHT * 3) as usize;
 pub enum ObsMode {
     /// The agent's 80×60 RGB8 camera image (the paper's observation), row-major, top row first.
     Pixels,
-    /// The world state the camera could see, as numbers (each world's `write_state`).
+    /// The full state of the world as numbers (each world's `write_state`): the agent's pose
+    /// and every landmark, in view of the camera or not; nothing of a spec or the task.
     State,
 }
 
 /// Why the `features` observation is refused wherever it is named.
 pub const FEATURES_REMOVED: &str = "the `features` observation was removed: it held the next \
      symbol's detectable area (bearing, distance, inside flag, heading), which gives the \
-     mapping specification away to every method; use `state` (the world as the camera sees \
-     it) or `pixels`";
+     mapping specification away to every method; use `state` (the full state of the world, \
+     no spec or task) or `pixels`";
 
 impl std::str::FromStr for ObsMode {
     type Err = String;

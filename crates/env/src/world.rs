@@ -74,8 +74,9 @@ pub trait World: Send {
     fn add_agent_marker(&self, scene: &mut Scene);
     /// The length of the `state` observation.
     fn state_len(&self) -> usize;
-    /// Writes the `state` observation into `out` (`state_len` values): the world as the camera
-    /// could see it, as numbers. It must not depend on any mapping specification or task.
+    /// Writes the `state` observation into `out` (`state_len` values): the full state of the
+    /// world as numbers, whatever the camera shows. It must not depend on any mapping
+    /// specification or task.
     fn write_state(&self, out: &mut [f32]);
     /// The things a map of the world draws.
     fn landmarks(&self) -> Vec<Landmark>;
