@@ -1,5 +1,5 @@
 // Small canvas charts for the training panel: line charts of per-update series and the
-// curriculum heatmap (tasks × tests, as the paper's Fig. 4). No dependencies.
+// curriculum heatmap (tasks × tests, as the paper's Fig. 5). No dependencies.
 
 const AXIS = '#8a93a1';
 const INK = '#1f2733';

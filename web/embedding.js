@@ -1,4 +1,4 @@
-// The paper's Fig. 5 in the page: the world view's policy (`siams-agent` events) rolls out
+// The paper's Fig. 6 in the page: the world view's policy (`siams-agent` events) rolls out
 // episodes of its own scenario, an episode per task so the page stays responsive; the wasm
 // `Embedding` (crates/web/src/embedding.rs, the same rollouts as `siams embed`) projects their
 // embeddings to 3-D by PCA and colours each point by its next symbol and by its spec. This

@@ -392,7 +392,7 @@ export function startWorld(api) {
     renderPolicyButtons();
   }
 
-  /** Tells the page (the Fig. 5 card) which policy drives the agent: `{bytes, label}` or null. */
+  /** Tells the page (the Fig. 6 card) which policy drives the agent: `{bytes, label}` or null. */
   function announceAgent(agent) {
     dispatchEvent(new CustomEvent('siams-agent', { detail: agent }));
   }

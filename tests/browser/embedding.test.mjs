@@ -1,4 +1,4 @@
-// Playwright tests of the page's Fig. 5 (web/embedding.js over crates/web's Embedding): the
+// Playwright tests of the page's Fig. 6 (web/embedding.js over crates/web's Embedding): the
 // world view's shipped nav1 agent rolls out episodes, the figure shows every point with a
 // legend per next symbol, colours by spec, turns when dragged, reads out the point under the
 // pointer, stops early on request, refuses bad counts, and says when the world view's policy
@@ -41,7 +41,7 @@ async function openWithNav1Agent() {
   return opened;
 }
 
-test('Fig. 5: the shipped agent\'s embeddings by next symbol and by spec, turned and read out', async () => {
+test('Fig. 6: the shipped agent\'s embeddings by next symbol and by spec, turned and read out', async () => {
   const { page, errors } = await openWithNav1Agent();
   const status = page.getByTestId('embed-status');
   assert.match(await status.textContent(), /^Collect episodes of siams on state, shipped \(nav1\)/);
@@ -104,7 +104,7 @@ test('Fig. 5: the shipped agent\'s embeddings by next symbol and by spec, turned
   await page.close();
 });
 
-test('Fig. 5: bad counts are refused, a long collection stops early, a new policy is noted', async () => {
+test('Fig. 6: bad counts are refused, a long collection stops early, a new policy is noted', async () => {
   const { page, errors } = await openWithNav1Agent();
   const status = page.getByTestId('embed-status');
   for (const [value, message] of [['0', /^Episodes: 0 is below 1/], ['2.5', /^Episodes: "2.5" is not a whole number/], ['500', /episodes must lie in 1..=200, got 500/], ['4294967297', /episodes must be a whole number in 1..=200, got 4294967297/]]) {

@@ -1,13 +1,13 @@
-//! `siams embed --checkpoint FILE --episodes N --out DIR`: the paper's Fig. 5 — the policy's
+//! `siams embed --checkpoint FILE --episodes N --out DIR`: the paper's Fig. 6 — the policy's
 //! concatenated state and task embeddings at every step of its own rollouts, projected to 3-D
 //! by PCA.
 //!
 //! The rollouts are `siams_train::EmbedRollouts` (tasks from every curriculum level, specs
 //! from the run's training distribution, starts from their own stream, actions sampled with
-//! `seed`), the same as the page's Fig. 5 card. Every step with a next symbol is one point.
+//! `seed`), the same as the page's Fig. 6 card. Every step with a next symbol is one point.
 //! The folder gets `embed.csv` (episode, step, next symbol, its spec's fields, the three
 //! components), `embed.json` (what was run, the explained variance ratios, the components)
-//! and the figures `fig5a` (points coloured by next symbol) and `fig5b` (only the steps whose
+//! and the figures `fig6a` (points coloured by next symbol) and `fig6b` (only the steps whose
 //! next symbol is a letter or cone spec, coloured by the spec: θ as hue from red to violet, d
 //! as brightness), PNG and SVG.
 
@@ -79,8 +79,8 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
     )
     .map_err(|e| anyhow!("{e}"))?;
     let fig_a = by_symbol
-        .write(request.out.join("fig5a"), None)
-        .map_err(|e| anyhow!("drawing fig5a: {e}"))?;
+        .write(request.out.join("fig6a"), None)
+        .map_err(|e| anyhow!("drawing fig6a: {e}"))?;
     let mut spec_points = Vec::new();
     for (p, xyz) in points.iter().zip(&xyz) {
         // θ is the hue (red at its lowest to violet at its highest), d the brightness.
@@ -106,8 +106,8 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
         };
         Some(
             by_spec
-                .write(request.out.join("fig5b"), None)
-                .map_err(|e| anyhow!("drawing fig5b: {e}"))?,
+                .write(request.out.join("fig6b"), None)
+                .map_err(|e| anyhow!("drawing fig6b: {e}"))?,
         )
     };
     let summary = json!({
@@ -128,8 +128,8 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
         &json!({
             "points": points.len(),
             "explained_variance_ratio": pca.explained_variance_ratio(),
-            "fig5a": paths(&fig_a),
-            "fig5b": fig_b.as_ref().map(paths),
+            "fig6a": paths(&fig_a),
+            "fig6b": fig_b.as_ref().map(paths),
             "csv": request.out.join("embed.csv").display().to_string(),
         }),
     )

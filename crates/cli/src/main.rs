@@ -11,8 +11,8 @@
 //! siams eval --checkpoint FILE                 success per task of a checkpoint
 //! siams sweep GRID.toml --out DIR [--jobs N]  train and evaluate a grid of runs
 //! siams table --runs DIR                       the paper's Tables 1–2 over run folders
-//! siams plot --runs DIR --out DIR              learning curves and Fig. 4 heatmaps
-//! siams embed --checkpoint FILE --out DIR      Fig. 5: PCA of the policy's embeddings
+//! siams plot --runs DIR --out DIR              learning curves and Fig. 5 heatmaps
+//! siams embed --checkpoint FILE --out DIR      Fig. 6: PCA of the policy's embeddings
 //! siams bench ltl [--json] [--seconds S]       how fast the LTL engine samples and progresses
 //! siams bench env [--json] [--seconds S]       environment steps per second
 //! ```
@@ -86,9 +86,9 @@ enum Command {
     Table(TableArgs),
     /// Train and evaluate a grid of runs (scenario × method × curriculum × … × seed).
     Sweep(SweepArgs),
-    /// Draw the experiments' figures from run folders: learning curves and Fig. 4 heatmaps.
+    /// Draw the experiments' figures from run folders: learning curves and Fig. 5 heatmaps.
     Plot(PlotArgs),
-    /// The paper's Fig. 5: a checkpoint's state and task embeddings over its rollouts, by PCA.
+    /// The paper's Fig. 6: a checkpoint's state and task embeddings over its rollouts, by PCA.
     Embed(EmbedArgs),
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
@@ -257,7 +257,7 @@ struct EmbedArgs {
     /// The seed of the rollouts' starts, specs and actions.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Where embed.csv, embed.json, fig5a and fig5b go.
+    /// Where embed.csv, embed.json, fig6a and fig6b go.
     #[arg(long)]
     out: PathBuf,
 }

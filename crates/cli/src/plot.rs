@@ -6,12 +6,12 @@
 //!   over seeds with a band from the lowest to the highest seed. Seeds are aligned by test
 //!   (every run of a row tests at the same updates); a point averages the seeds that reached
 //!   that test.
-//! - `heatmap-SCENARIO-ROW` (the paper's Fig. 4): for each curriculum level, its tasks (rows)
+//! - `heatmap-SCENARIO-ROW` (the paper's Fig. 5): for each curriculum level, its tasks (rows)
 //!   × the tests (columns, at their mean environment steps), brightness the success averaged
 //!   over the seeds that tested the task then; blank where no seed tested it (levels not yet
 //!   reached, and nav2's sampled tests).
 //!
-//! Fig. 5 comes from `siams embed`.
+//! Fig. 6 comes from `siams embed`.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -132,7 +132,7 @@ fn learning_curves(scenario: Scenario, rows: &BTreeMap<String, Vec<&RunFolder>>)
     }
 }
 
-/// The paper's Fig. 4 for one row of one scenario.
+/// The paper's Fig. 5 for one row of one scenario.
 fn heatmap(scenario: Scenario, label: &str, members: &[&RunFolder]) -> Result<Heatmap> {
     let mut store = Store::new();
     let curriculum = scenario

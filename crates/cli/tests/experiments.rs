@@ -229,7 +229,7 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
         }
     }
 
-    // Fig. 5 from one checkpoint.
+    // Fig. 6 from one checkpoint.
     let embed_dir = dir.0.join("embed");
     let checkpoint = out.join(names[0]).join("checkpoint.bin");
     let embedded = lines(&[
@@ -246,7 +246,7 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     let csv = std::fs::read_to_string(embed_dir.join("embed.csv")).unwrap();
     assert_eq!(csv.lines().count() as u64, points + 1);
     assert!(csv.starts_with("episode,step,next_symbol,"));
-    for figure in ["fig5a.png", "fig5a.svg", "embed.json"] {
+    for figure in ["fig6a.png", "fig6a.svg", "embed.json"] {
         assert!(embed_dir.join(figure).exists(), "{figure}");
     }
 

@@ -13,7 +13,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or_else(|| "target/report-gallery".into()),
     );
 
-    // Fig. 4: three levels; later levels are tested from later on, with more tasks.
+    // Fig. 5: three levels; later levels are tested from later on, with more tasks.
     let levels = (1..=3)
         .map(|level| {
             let tasks = [4, 12, 60][level - 1];
@@ -72,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     curves.write(out.join("curves"), None)?;
 
-    // Fig. 5: embeddings of specs on a ring (angle θ, distance d), through PCA.
+    // Fig. 6: embeddings of specs on a ring (angle θ, distance d), through PCA.
     let mut rows = Vec::new();
     let mut colours = Vec::new();
     for i in 0..400 {

@@ -1,5 +1,5 @@
 //! Colours: the categorical palette and the continuous codes of the scatter figures. Plain
-//! data, no drawing: the page colours its own Fig. 5 with the same rules as the CLI's files.
+//! data, no drawing: the page colours its own Fig. 6 with the same rules as the CLI's files.
 
 use serde::{Deserialize, Serialize};
 

@@ -7,8 +7,8 @@
 //! - [`pca`]: [`Pca`], principal components of embeddings by SVD, with a deterministic sign.
 //! - [`colour`]: the categorical [`palette`] and the scatters' continuous codes
 //!   ([`hue_brightness`], [`hue_ramp`]).
-//! - [`figures`] (feature `figures`, on by default): the curriculum [`Heatmap`] (Fig. 4), learning [`Curves`] and the embedding
-//!   scatter [`Scatter3`] (Fig. 5), each written as PNG and SVG through [`Figure`].
+//! - [`figures`] (feature `figures`, on by default): the curriculum [`Heatmap`] (Fig. 5), learning [`Curves`] and the embedding
+//!   scatter [`Scatter3`] (Fig. 6), each written as PNG and SVG through [`Figure`].
 //!
 //! Bad input (empty series, NaN, mismatched lengths) is an error naming the problem, never a
 //! panic, and writes no file. The same input gives the same bytes.

@@ -1,4 +1,4 @@
-//! Principal component analysis of embeddings (the paper's Fig. 5), by SVD of the centred data.
+//! Principal component analysis of embeddings (the paper's Fig. 6), by SVD of the centred data.
 
 use nalgebra::DMatrix;
 use serde::Serialize;

@@ -106,7 +106,7 @@ impl Agent {
 
     /// The policy's action for `env`'s current state (as [`Agent::act`]) and the embedding it
     /// acted on: the state embedding (after FiLM or the method's conditioning) and the task
-    /// embedding, concatenated (`ActorCritic::embed`, what the paper's Fig. 5 projects). One
+    /// embedding, concatenated (`ActorCritic::embed`, what the paper's Fig. 6 projects). One
     /// forward pass gives both.
     pub async fn act_and_embed(
         &mut self,

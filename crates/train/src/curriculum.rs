@@ -1,5 +1,5 @@
 //! The curriculum's state: the current level, which levels are trained and tested, and the
-//! history of tests (the data of the paper's Fig. 4 heatmap: tasks × tests).
+//! history of tests (the data of the paper's Fig. 5 heatmap: tasks × tests).
 //!
 //! | kind | starts at | trains and tests the tasks | after a passing test |
 //! |---|---|---|---|

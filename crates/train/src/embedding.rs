@@ -1,5 +1,5 @@
-//! The policy's embeddings along its own rollouts: what the paper's Fig. 5 projects. One
-//! collection for `siams embed` and for the page's Fig. 5 card, so both see the same points
+//! The policy's embeddings along its own rollouts: what the paper's Fig. 6 projects. One
+//! collection for `siams embed` and for the page's Fig. 6 card, so both see the same points
 //! for the same policy and seed.
 //!
 //! Episodes draw tasks from every curriculum level and specs from the policy's training
@@ -30,7 +30,7 @@ pub struct EmbedPoint {
     pub embedding: Vec<f32>,
 }
 
-/// Where a spec lies in its ranges, each in [0, 1]: θ (the colour's hue in Fig. 5 b) and d
+/// Where a spec lies in its ranges, each in [0, 1]: θ (the colour's hue in Fig. 6 b) and d
 /// (its brightness). `None` for a reach spec, which has neither.
 pub fn spec_units(spec: &SymbolSpec, ranges: &SpecRanges) -> Option<(f32, f32)> {
     let unit = |v: f32| (v + 1.0) / 2.0;

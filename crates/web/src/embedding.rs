@@ -1,7 +1,7 @@
-//! The page's Fig. 5: the embeddings of a policy's own rollouts (`siams_train::EmbedRollouts`,
+//! The page's Fig. 6: the embeddings of a policy's own rollouts (`siams_train::EmbedRollouts`,
 //! the same collection as `siams embed`), projected to 3-D by PCA (`siams_report::Pca`), each
 //! point coloured by its next symbol (the map's area colour) and by its spec (`hue_ramp`: θ as
-//! hue from red to violet, d as brightness; the CLI's fig5b code). The page collects an
+//! hue from red to violet, d as brightness; the CLI's fig6b code). The page collects an
 //! episode per call so it stays responsive, then asks for the figure.
 
 use serde::Serialize;
@@ -50,7 +50,7 @@ pub struct LegendEntry {
     pub points: usize,
 }
 
-/// Fig. 5 for the page.
+/// Fig. 6 for the page.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EmbedFigure {
     /// The points, in collection order.
@@ -65,7 +65,7 @@ pub struct EmbedFigure {
     pub episodes: usize,
 }
 
-/// A Fig. 5 collection for one policy.
+/// A Fig. 6 collection for one policy.
 pub struct EmbedSession {
     agent: Agent,
     rollouts: EmbedRollouts,

@@ -350,7 +350,7 @@ impl WorldView {
     }
 }
 
-/// Fig. 5 for JS: a policy's rollouts, an episode per [`Embedding::step`], then the PCA
+/// Fig. 6 for JS: a policy's rollouts, an episode per [`Embedding::step`], then the PCA
 /// figure ([`EmbedSession`]).
 #[wasm_bindgen]
 pub struct Embedding {

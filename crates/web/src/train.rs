@@ -83,7 +83,7 @@ pub struct HeatTest {
     pub success: Vec<Option<f32>>,
 }
 
-/// The paper's Fig. 4: every curriculum task × every test, brightness = success rate.
+/// The paper's Fig. 5: every curriculum task × every test, brightness = success rate.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Heatmap {
     /// The rows, level by level.

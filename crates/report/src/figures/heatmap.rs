@@ -1,4 +1,4 @@
-//! The curriculum heatmap (the paper's Fig. 4): success per task and test, one panel per level.
+//! The curriculum heatmap (the paper's Fig. 5): success per task and test, one panel per level.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -1,5 +1,5 @@
-//! The paper's figures as PNG and SVG files: the curriculum heatmap ([`Heatmap`], Fig. 4),
-//! learning curves ([`Curves`]) and the embedding scatter ([`Scatter3`], Fig. 5).
+//! The paper's figures as PNG and SVG files: the curriculum heatmap ([`Heatmap`], Fig. 5),
+//! learning curves ([`Curves`]) and the embedding scatter ([`Scatter3`], Fig. 6).
 //!
 //! Every figure implements [`Figure`]: [`Figure::validate`] checks the data, and
 //! [`Figure::write_png`], [`Figure::write_svg`] and [`Figure::write`] (both, from one path stem)

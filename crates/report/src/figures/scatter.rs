@@ -1,4 +1,4 @@
-//! The embedding scatter (the paper's Fig. 5): points in 3-D (e.g. the first three principal
+//! The embedding scatter (the paper's Fig. 6): points in 3-D (e.g. the first three principal
 //! components), coloured by category or by a continuous hue/brightness code.
 
 use std::collections::BTreeMap;
