@@ -4,9 +4,16 @@
 //! aside (so a FiLM-layer ablation or a curriculum is a row of its own); columns are the
 //! scenarios, each with the success on specs from the training distribution (`eval.json`)
 //! and on held-out specs (`eval-holdout.json`). A cell is the mean ± sample std over seeds
-//! with n, starred by Welch's t-test against the SIAMS row as in the paper (`*` p < .05,
-//! `**` p < .005). The SIAMS row of a row is the one with the same values except method
-//! `siams`, curriculum `symbol` and the scenario's default FiLM layers.
+//! with n, compared with the same cell of its SIAMS row by two tests, since the paper's
+//! "t-test" does not say which (its stars do not follow from a test over its 3 seeds):
+//!
+//! - stars (`*` p < .05, `**` p < .005): Welch's t-test over the seeds' success rates
+//!   ([`welch_t_test`]);
+//! - double daggers (`‡` p < .05, `‡‡` p < .005): Welch's t-test over the pooled episodes, each
+//!   evaluation episode of every seed and task a 0/1 success ([`pooled_episode_test`]).
+//!
+//! The SIAMS row of a row is the one with the same values except method `siams`, curriculum
+//! `symbol` and the scenario's default FiLM layers.
 //!
 //! A cell never mixes evaluated and unevaluated runs: it is refused, naming the runs without
 //! the file. A cell with no evaluated run shows the latest curriculum test instead, marked †.
@@ -21,7 +28,7 @@ use serde::Serialize;
 use serde_json::{Value, json};
 use siams_env::{ObsMode, Scenario};
 use siams_policy::{FilmLayers, MlpConfig};
-use siams_report::{Summary, stars, welch_t_test};
+use siams_report::{SuccessCounts, Summary, pooled_episode_test, stars, welch_t_test};
 use siams_train::{EvalReport, TrainConfig};
 
 use crate::output::{bad_input, warn};
@@ -208,6 +215,17 @@ fn check_rates(report: &EvalReport) -> Result<()> {
             &format!("the success_rate of `{}`", task.task),
             task.success_rate,
         )?;
+        // The pooled-episode test counts successes: a rate must be k / episodes.
+        let successes = f64::from(task.success_rate) * task.episodes as f64;
+        if (successes - successes.round()).abs() > 0.01 {
+            return Err(anyhow::anyhow!(
+                "the success_rate {} of `{}` is not a whole number of successes out of {} \
+                 episodes",
+                task.success_rate,
+                task.task,
+                task.episodes
+            ));
+        }
     }
     if !report.tasks.is_empty() {
         let mean = report
@@ -360,10 +378,19 @@ pub struct Cell {
     /// `eval` (from the evaluation files) or `test` (the latest curriculum test: no run of
     /// the cell is evaluated yet).
     pub source: &'static str,
-    /// Welch's two-sided p against the row's SIAMS row, when both have two runs or more.
-    pub p: Option<f64>,
-    /// The paper's stars for `p`.
+    /// Welch's two-sided p over the seeds' success rates against the row's SIAMS row, when
+    /// both have two runs or more.
+    pub p_welch_seeds: Option<f64>,
+    /// Stars for `p_welch_seeds` (`*` p < .05, `**` p < .005).
     pub stars: &'static str,
+    /// The cell's evaluation episodes and successes, pooled over its runs and tasks (`null`
+    /// for a curriculum-test cell, or when the evaluations list no task).
+    pub pooled_episodes: Option<SuccessCounts>,
+    /// The two-sided p of Welch's t-test over the pooled 0/1 episode outcomes against the
+    /// row's SIAMS row, when both have two episodes or more.
+    pub p_pooled_episodes: Option<f64>,
+    /// Double daggers for `p_pooled_episodes` (`‡` p < .05, `‡‡` p < .005).
+    pub pooled_marks: &'static str,
     /// The run folders.
     pub runs: Vec<String>,
     /// Each run's success, in `runs` order.
@@ -582,20 +609,51 @@ fn cell_of(runs: &[&RunFolder], specs: Specs) -> Result<Option<Cell>> {
         )));
     };
     let summary = Summary::of(&values).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let pooled_episodes = if source == "eval" {
+        pooled_counts(runs.iter().filter_map(|r| report(r, specs)))
+    } else {
+        None
+    };
     Ok(Some(Cell {
         mean: summary.mean,
         std: summary.std,
         n: summary.n,
         source,
-        p: None,
+        p_welch_seeds: None,
         stars: "",
+        pooled_episodes,
+        p_pooled_episodes: None,
+        pooled_marks: "",
         runs: names,
         values,
     }))
 }
 
-/// Stars every cell by Welch's t-test against the same cell of its row's SIAMS row (method
-/// siams, curriculum symbol, the scenario's default FiLM layers, the rest as the row's).
+/// The episodes and successes of `reports`, summed over their tasks (successes
+/// `round(success_rate · episodes)`, whole by [`check_rates`]); `None` when they ran none.
+fn pooled_counts<'a>(reports: impl Iterator<Item = &'a EvalReport>) -> Option<SuccessCounts> {
+    let mut counts = SuccessCounts::default();
+    for task in reports.flat_map(|r| &r.tasks) {
+        let episodes = task.episodes as u64;
+        counts.episodes += episodes;
+        counts.successes += (f64::from(task.success_rate) * episodes as f64).round() as u64;
+    }
+    (counts.episodes > 0).then_some(counts)
+}
+
+/// Marks for the pooled-episode test's p, distinct from the seeds' stars: `"‡‡"` for
+/// p < 0.005, `"‡"` for p < 0.05, `""` otherwise.
+fn pooled_marks(p: f64) -> &'static str {
+    match stars(p) {
+        "**" => "‡‡",
+        "*" => "‡",
+        _ => "",
+    }
+}
+
+/// Compares every cell with the same cell of its row's SIAMS row (method siams, curriculum
+/// symbol, the scenario's default FiLM layers, the rest as the row's): stars by Welch's t-test
+/// over the seeds' success rates, double daggers by Welch's t-test over the pooled episodes.
 fn add_significance(rows: &mut [Row]) {
     let snapshot: Vec<Row> = rows.to_vec();
     for row in rows.iter_mut() {
@@ -621,8 +679,14 @@ fn add_significance(rows: &mut [Row]) {
                     continue;
                 };
                 if let Ok(test) = welch_t_test(&cell.values, &other.values) {
-                    cell.p = Some(test.p_two_sided);
+                    cell.p_welch_seeds = Some(test.p_two_sided);
                     cell.stars = stars(test.p_two_sided);
+                }
+                if let (Some(mine), Some(theirs)) = (cell.pooled_episodes, other.pooled_episodes)
+                    && let Ok(test) = pooled_episode_test(mine, theirs)
+                {
+                    cell.p_pooled_episodes = Some(test.p_two_sided);
+                    cell.pooled_marks = pooled_marks(test.p_two_sided);
                 }
             }
         }
@@ -670,10 +734,11 @@ pub fn markdown(table: &Table) -> String {
                         || "–".to_owned(),
                         |c| {
                             format!(
-                                "{:.2} ± {:.2}{} (n={}){}",
+                                "{:.2} ± {:.2}{}{} (n={}){}",
                                 c.mean,
                                 c.std,
                                 c.stars,
+                                c.pooled_marks,
                                 c.n,
                                 if c.source == "test" { " †" } else { "" }
                             )
@@ -682,6 +747,19 @@ pub fn markdown(table: &Table) -> String {
             );
         }
         out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    if table
+        .rows
+        .iter()
+        .flat_map(|r| r.cells.values().flat_map(|c| c.values()))
+        .any(|c| c.p_welch_seeds.is_some() || c.p_pooled_episodes.is_some())
+    {
+        out.push_str(
+            "\nAgainst the SIAMS row: `*` p < .05, `**` p < .005 by Welch's t-test over the \
+             seeds' success rates; `‡` p < .05, `‡‡` p < .005 by Welch's t-test over the pooled \
+             episodes (every evaluation episode of every seed and task a 0/1 success). The \
+             paper does not say which test its stars come from.\n",
+        );
     }
     if table
         .rows
@@ -820,6 +898,116 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("| naive | 0.60 ± 0.02** (n=3)"), "{md}");
+    }
+
+    /// A nav1 run whose evaluations ran 50 episodes of each of two tasks, with these success
+    /// rates.
+    fn run_with_tasks(method: &str, seed: u64, rates: [f32; 2]) -> RunFolder {
+        let mut r = run(method, Scenario::Nav1, seed, 0.0, 0.0);
+        let report = EvalReport {
+            tasks: rates
+                .iter()
+                .enumerate()
+                .map(|(i, &success_rate)| siams_train::TaskEval {
+                    task: format!("F task{i}"),
+                    episodes: 50,
+                    success_rate,
+                    mean_return: 0.0,
+                    mean_length: 0.0,
+                })
+                .collect(),
+            mean_success: (rates[0] + rates[1]) / 2.0,
+            region: Default::default(),
+            seeds: [1, 1],
+        };
+        check_rates(&report).unwrap();
+        r.eval = Some(report.clone());
+        r.holdout = Some(report);
+        r
+    }
+
+    /// The seeds' stars and the pooled episodes' double daggers are separate marks: over 3
+    /// seeds a difference can be unstarred while its 300 episodes a side are far apart.
+    #[test]
+    fn pooled_episode_marks_stand_beside_the_seeds_stars() {
+        // Seeds' rates: SIAMS 0.96, 0.90, 1.00 (successes 49+47, 46+44, 50+50 = 286 of 300),
+        // CARE 0.88, 0.70, 0.95 (45+43, 37+33, 48+47 = 253 of 300).
+        let runs = vec![
+            run_with_tasks("siams", 1, [0.98, 0.94]),
+            run_with_tasks("siams", 2, [0.92, 0.88]),
+            run_with_tasks("siams", 3, [1.0, 1.0]),
+            run_with_tasks("care", 1, [0.90, 0.86]),
+            run_with_tasks("care", 2, [0.74, 0.66]),
+            run_with_tasks("care", 3, [0.96, 0.94]),
+        ];
+        let table = tabulate(&runs).unwrap();
+        let siams = &table.rows[0].cells["nav1"][&Specs::Training];
+        assert_eq!(
+            (
+                siams.p_welch_seeds,
+                siams.p_pooled_episodes,
+                siams.pooled_marks
+            ),
+            (None, None, "")
+        );
+        assert_eq!(
+            siams.pooled_episodes,
+            Some(SuccessCounts {
+                episodes: 300,
+                successes: 286
+            })
+        );
+        let care = &table.rows[1].cells["nav1"][&Specs::Training];
+        assert_eq!(
+            care.pooled_episodes,
+            Some(SuccessCounts {
+                episodes: 300,
+                successes: 253
+            })
+        );
+        // Welch over the seeds, by hand in siams-report's stats tests (the same rates):
+        // t 1.3762, dof 2.5954, p 0.27546 — no star.
+        let p_seeds = care.p_welch_seeds.unwrap();
+        assert!((p_seeds - 0.275463828704744).abs() < 1e-5, "{care:?}");
+        assert_eq!(care.stars, "");
+        // Pooled: 253/300 against 286/300; variances 253·47/(300·299) = 0.132564 and
+        // 286·14/(300·299) = 0.044638; se² = (0.132564 + 0.044638)/300, t = −0.11/se =
+        // −4.52605, dof 479.856; p = I_{dof/(dof+t²)}(dof/2, 1/2) = 7.5874570570e-6 (mpmath
+        // betainc; scipy 1.17.1 ttest_ind on the 0/1 arrays: 7.587457057039316e-06) — ‡‡.
+        let p_pooled = care.p_pooled_episodes.unwrap();
+        assert!(
+            (p_pooled / 7.587457057039312e-6 - 1.0).abs() < 1e-6,
+            "{care:?}"
+        );
+        assert_eq!(care.pooled_marks, "‡‡");
+        let md = markdown(&table);
+        assert!(
+            md.contains("| care | 0.84 ± 0.13‡‡ (n=3) | 0.84 ± 0.13‡‡ (n=3) |"),
+            "{md}"
+        );
+        assert!(md.contains("| siams | 0.95 ± 0.05 (n=3) |"), "{md}");
+        assert!(
+            md.contains("`*` p < .05, `**` p < .005 by Welch's t-test over the seeds'")
+                && md.contains("`‡` p < .05, `‡‡` p < .005 by Welch's t-test over the pooled"),
+            "{md}"
+        );
+        let json = serde_json::to_value(&table).unwrap();
+        let cell = &json["rows"][1]["cells"]["nav1"]["training"];
+        assert!(cell["p_welch_seeds"].is_f64() && cell["p_pooled_episodes"].is_f64());
+        assert_eq!(
+            cell["pooled_episodes"],
+            json!({"episodes": 300, "successes": 253})
+        );
+        assert_eq!(cell["pooled_marks"], "‡‡");
+    }
+
+    #[test]
+    fn a_rate_that_is_no_whole_count_of_episodes_is_refused() {
+        let mut report = run_with_tasks("siams", 1, [0.98, 0.94]).eval.unwrap();
+        report.tasks[0].success_rate = 0.985; // 49.25 of 50
+        report.mean_success = (0.985 + 0.94) / 2.0;
+        let err = check_rates(&report).unwrap_err().to_string();
+        assert!(err.contains("whole number of successes"), "{err}");
     }
 
     #[test]

@@ -2,8 +2,10 @@
 //! it knows no part of siams. Plain data goes in; statistics, projections and PNG/SVG files
 //! come out.
 //!
-//! - [`stats`]: [`Summary`] (n, mean, sample std) over seeds, [`welch_t_test`] and the
-//!   paper's significance [`stars`].
+//! - [`stats`]: [`Summary`] (n, mean, sample std) over seeds, two tests of a difference in
+//!   success ([`welch_t_test`] over per-seed values, [`pooled_episode_test`] over pooled 0/1
+//!   episode outcomes given as [`SuccessCounts`]; the paper does not say which test its stars
+//!   come from) and [`stars`] at the paper's thresholds.
 //! - [`pca`]: [`Pca`], principal components of embeddings by SVD, with a deterministic sign.
 //! - [`colour`]: the categorical [`palette`] and the scatters' continuous codes
 //!   ([`hue_brightness`], [`hue_ramp`]).
@@ -66,4 +68,4 @@ pub use figures::{
     ScatterPoint, Series, categorical,
 };
 pub use pca::Pca;
-pub use stats::{Summary, WelchTest, stars, welch_t_test};
+pub use stats::{SuccessCounts, Summary, WelchTest, pooled_episode_test, stars, welch_t_test};
