@@ -46,12 +46,13 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, anyhow};
 use serde::Deserialize;
 use serde_json::{Value, json};
-use siams_train::TrainConfig;
+use siams_train::{EvalConfig, EvalRegion, TrainConfig};
 
 use crate::files::{write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::train::{
-    CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE, progress_bar,
+    CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, LOCK_FILE, METRICS_FILE,
+    config_differences, progress_bar, read_config, try_lock, wait_for_lock,
 };
 
 /// The config a sweep run was started with.
@@ -60,6 +61,12 @@ pub const SWEEP_CONFIG_FILE: &str = "sweep-config.json";
 pub const SWEEP_LOG_FILE: &str = "sweep.jsonl";
 /// The child's output of a sweep run.
 pub const TRAIN_LOG_FILE: &str = "train.log";
+/// The lock a sweep holds on its `--out` folder while it runs.
+pub const SWEEP_LOCK_FILE: &str = ".sweep.lock";
+/// The folder of a run folder where a fresh start moves what an earlier start left behind
+/// before its first checkpoint (`stale-1`, `stale-2`, …): a sweep removes no file it did not
+/// write.
+pub const STALE_FOLDER_PREFIX: &str = "stale-";
 /// The most combinations a grid may have.
 pub const MAX_RUNS: usize = 10_000;
 
@@ -84,6 +91,21 @@ impl Default for EvalSettings {
             seed: 1,
             spec_seed: 1,
             greedy: false,
+        }
+    }
+}
+
+impl EvalSettings {
+    /// The evaluation these settings run on specs from `region` (what `siams eval` builds from
+    /// the flags [`run_one`] passes it).
+    fn config(&self, region: EvalRegion) -> EvalConfig {
+        EvalConfig {
+            episodes: self.episodes,
+            seed: self.seed,
+            spec_seed: self.spec_seed,
+            greedy: self.greedy,
+            region,
+            ..EvalConfig::default()
         }
     }
 }
@@ -162,7 +184,28 @@ pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
         config
             .validate()
             .map_err(|e| bad_input(format!("the grid's run {name}: {e}")))?;
+        for region in eval_regions(&config) {
+            siams_train::check_eval(&config, &eval.config(region))
+                .map_err(|e| bad_input(format!("the grid's run {name}: [eval]: {e}")))?;
+        }
+        if let Some(earlier) = runs.iter().position(|r: &PlannedRun| r.name == name) {
+            return Err(bad_input(format!(
+                "the grid: cells {} and {} would share the folder {name} (is a value repeated \
+                 in [grid]?): each cell needs a folder of its own",
+                earlier + 1,
+                index + 1
+            )));
+        }
         runs.push(PlannedRun { name, config });
+    }
+    if runs
+        .iter()
+        .try_fold(0u64, |sum, r| sum.checked_add(r.config.step_budget()))
+        .is_none()
+    {
+        return Err(bad_input(
+            "the grid: its runs' step budgets add up to more than 2^64 steps",
+        ));
     }
     Ok((runs, eval))
 }
@@ -244,48 +287,84 @@ pub enum RunStatus {
     Finished,
 }
 
-/// The evaluations a finished run has: the training distribution, and the held-out region
-/// when its config holds specs out.
-fn eval_files(config: &TrainConfig) -> Vec<&'static str> {
+/// The spec regions a finished run is evaluated on: the training distribution, and the
+/// held-out region when its config holds specs out.
+fn eval_regions(config: &TrainConfig) -> Vec<EvalRegion> {
     if config.holdout.is_some() {
-        vec![EVAL_FILE, HOLDOUT_EVAL_FILE]
+        vec![EvalRegion::Training, EvalRegion::Holdout]
     } else {
-        vec![EVAL_FILE]
+        vec![EvalRegion::Training]
     }
 }
 
-/// The status of the run in `folder`. A run started with another config than the grid's
-/// (its budget aside, which may change) is an error: its results would not be the grid's.
-/// A run evaluated at the grid's budget is finished even without its checkpoint, so a sweep
-/// goes on from a collected copy of its results (`docs/results/runs` keeps no checkpoints).
+/// The evaluation files a finished run has, one for each of [`eval_regions`].
+fn eval_files(config: &TrainConfig) -> Vec<&'static str> {
+    eval_regions(config)
+        .into_iter()
+        .map(|region| match region {
+            EvalRegion::Holdout => HOLDOUT_EVAL_FILE,
+            _ => EVAL_FILE,
+        })
+        .collect()
+}
+
+/// The status of the run in `folder`. A folder holding a run of another config than the
+/// grid's (its budget aside, which may change) is an error that names both, whatever else is
+/// or is not in it: its results would not be the grid's. So is a folder whose files cannot
+/// say which run they are (a checkpoint or an evaluation without a config beside it), and a
+/// finished run kept without its checkpoint (`docs/results/runs` keeps them so) whose budget
+/// the grid changed: it can be neither trained on nor started again without losing it. A run
+/// evaluated at the grid's budget is finished even without its checkpoint, so a sweep goes on
+/// from a collected copy of its results.
 pub fn status(folder: &Path, config: &TrainConfig) -> Result<RunStatus> {
     let has_checkpoint = folder.join(CHECKPOINT_FILE).exists();
     let evaluated = eval_files(config).iter().all(|f| folder.join(f).exists());
-    if !has_checkpoint && !evaluated {
-        return Ok(RunStatus::Fresh);
-    }
-    if let Ok(text) = fs::read_to_string(folder.join(SWEEP_CONFIG_FILE)) {
-        let mut started: TrainConfig = serde_json::from_str(&text)
-            .with_context(|| format!("{}", folder.join(SWEEP_CONFIG_FILE).display()))?;
-        // The same experiment, whether a default was written out or left to the scenario.
-        started.total_steps = config.total_steps;
-        if started.resolved() != config.clone().resolved() {
+    let results: Vec<&str> = [CHECKPOINT_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE]
+        .into_iter()
+        .filter(|f| folder.join(f).exists())
+        .collect();
+    let mut budget = None;
+    let mut described = false;
+    for file in [SWEEP_CONFIG_FILE, CONFIG_FILE] {
+        let Some(started) = read_config(&folder.join(file))? else {
+            continue;
+        };
+        described = true;
+        if file == CONFIG_FILE {
+            budget = started.total_steps;
+        }
+        let differences = config_differences(&started, config, "the grid");
+        if !differences.is_empty() {
             return Err(bad_input(format!(
-                "{} was started with another config than the grid gives it now: restore the \
-                 grid, or remove the folder to start the run again",
-                folder.display()
+                "{} holds a run of another config than the grid gives it (its {file}: {}): \
+                 restore the grid, or move the folder away to start the run again",
+                folder.display(),
+                differences.join(", ")
             )));
         }
     }
-    // Trained to the grid's budget (a raised budget trains on and evaluates again).
-    let budget = fs::read_to_string(folder.join(CONFIG_FILE))
-        .ok()
-        .and_then(|text| serde_json::from_str::<TrainConfig>(&text).ok())
-        .and_then(|c| c.total_steps);
-    Ok(if evaluated && budget == Some(config.step_budget()) {
+    if !described && !results.is_empty() {
+        return Err(bad_input(format!(
+            "{} holds {} but no {CONFIG_FILE} or {SWEEP_CONFIG_FILE}, so which run it is cannot \
+             be told: move the folder away, or put its config back",
+            folder.display(),
+            results.join(", ")
+        )));
+    }
+    let at_budget = budget == Some(config.step_budget());
+    Ok(if evaluated && at_budget {
         RunStatus::Finished
     } else if has_checkpoint {
         RunStatus::Started
+    } else if evaluated {
+        // Regression: such a folder was wiped and trained again from the start.
+        return Err(bad_input(format!(
+            "{} holds a run evaluated at {} steps and no checkpoint to train it on to the grid's \
+             {}: restore the grid's budget, or move the folder away to train it again",
+            folder.display(),
+            budget.map_or_else(|| "an unknown number of".to_owned(), |b| b.to_string()),
+            config.step_budget()
+        )));
     } else {
         RunStatus::Fresh
     })
@@ -316,6 +395,20 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     if request.jobs == 0 {
         return Err(bad_input("--jobs must be at least 1"));
     }
+    // Held until the sweep ends: a second sweep on the same folder is refused before it reads
+    // or touches anything. A dry run only reads.
+    let _lock = if request.dry_run {
+        None
+    } else {
+        let lock = try_lock(&request.out, SWEEP_LOCK_FILE)?;
+        Some(lock.ok_or_else(|| {
+            bad_input(format!(
+                "another sweep is running on {} (its {SWEEP_LOCK_FILE} is held): wait for it \
+                 to end, or choose another --out",
+                request.out.display()
+            ))
+        })?)
+    };
     let statuses: Vec<RunStatus> = runs
         .iter()
         .map(|r| status(&request.out.join(&r.name), &r.config))
@@ -330,8 +423,6 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
         }
         return Ok(());
     }
-    fs::create_dir_all(&request.out)
-        .with_context(|| format!("creating {}", request.out.display()))?;
     write_atomic(&request.out.join("grid.toml"), &text).context("copying the grid")?;
     let todo: Vec<usize> = (0..runs.len())
         .filter(|&i| statuses[i] != RunStatus::Finished)
@@ -366,14 +457,8 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
                         let run = &runs[i];
                         bar.set_message(run.name.clone());
                         let started = Instant::now();
-                        let result = run_one(
-                            &exe,
-                            &build,
-                            &request.out.join(&run.name),
-                            run,
-                            statuses[i],
-                            &eval,
-                        );
+                        let result =
+                            run_one(&exe, &build, &request.out.join(&run.name), run, &eval);
                         let seconds = started.elapsed().as_secs_f64();
                         let line = match result {
                             Ok(()) => json!({"run": run.name, "status": "finished",
@@ -423,23 +508,36 @@ fn build_id(exe: &Path) -> Result<String> {
 }
 
 /// Trains (or resumes) and evaluates one run in `folder` with child processes of `exe`
-/// (whose identity is `build`).
+/// (whose identity is `build`). The run's status is read again under the folder's lock, which
+/// a live `siams train` of an earlier sweep holds: this waits for it to end first.
 fn run_one(
     exe: &Path,
     build: &str,
     folder: &Path,
     run: &PlannedRun,
-    status: RunStatus,
     eval: &EvalSettings,
 ) -> Result<()> {
-    fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
+    let lock = match try_lock(folder, LOCK_FILE)? {
+        Some(lock) => lock,
+        None => {
+            eprintln!(
+                "siams sweep: waiting for the run in {} to end (another process holds its \
+                 {LOCK_FILE})",
+                folder.display()
+            );
+            wait_for_lock(folder, LOCK_FILE)?
+        }
+    };
+    let status = status(folder, &run.config)?;
+    if status == RunStatus::Finished {
+        return Ok(());
+    }
     let config_path = folder.join(SWEEP_CONFIG_FILE);
     let mut train: Vec<String> = vec!["train".into(), "--quiet".into()];
     if status == RunStatus::Fresh {
-        // What a start killed before its first checkpoint left behind is not a run.
-        for stale in [METRICS_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE] {
-            let _ = fs::remove_file(folder.join(stale));
-        }
+        // What a start killed before its first checkpoint left behind is not a run; it is kept
+        // aside, not removed.
+        move_aside_leftovers(folder)?;
         write_json_atomic(&config_path, &run.config)?;
         train.extend(["--config".into(), config_path.display().to_string()]);
     } else {
@@ -450,6 +548,9 @@ fn run_one(
             run.config.step_budget().to_string(),
         ]);
     }
+    // `siams train` takes the lock itself; this sweep's own lock on `--out` keeps other
+    // sweeps away meanwhile.
+    drop(lock);
     train.extend(["--out".into(), folder.display().to_string()]);
     phase(exe, build, folder, "train", &train)?;
     let checkpoint = folder.join(CHECKPOINT_FILE).display().to_string();
@@ -476,6 +577,43 @@ fn run_one(
         phase(exe, build, folder, file, &args)?;
     }
     Ok(())
+}
+
+/// Moves the files a fresh start replaces (metrics, configs, evaluations) into the run
+/// folder's first free `stale-N` folder, and says so in `sweep.jsonl`; does nothing when
+/// there are none.
+fn move_aside_leftovers(folder: &Path) -> Result<()> {
+    let leftovers: Vec<&str> = [
+        METRICS_FILE,
+        CONFIG_FILE,
+        SWEEP_CONFIG_FILE,
+        EVAL_FILE,
+        HOLDOUT_EVAL_FILE,
+    ]
+    .into_iter()
+    .filter(|f| folder.join(f).exists())
+    .collect();
+    if leftovers.is_empty() {
+        return Ok(());
+    }
+    let aside = (1..)
+        .map(|n| folder.join(format!("{STALE_FOLDER_PREFIX}{n}")))
+        .find(|p| !p.exists())
+        .context("no free stale folder name")?;
+    fs::create_dir(&aside).with_context(|| format!("creating {}", aside.display()))?;
+    for file in &leftovers {
+        fs::rename(folder.join(file), aside.join(file))
+            .with_context(|| format!("moving {} aside", folder.join(file).display()))?;
+    }
+    let mut log = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(folder.join(SWEEP_LOG_FILE))
+        .context("opening sweep.jsonl")?;
+    write_json_line(
+        &mut log,
+        &json!({"moved_aside": leftovers, "to": aside.file_name().map(|n| n.to_string_lossy())}),
+    )
 }
 
 /// Runs `exe args` with its output appended to the run's `train.log`, single-threaded, and
@@ -594,6 +732,18 @@ episodes = 2
         assert!(err("[gird]\nseed = [1]").contains("unknown section"));
         assert!(err("[base]\nobs = \"features\"").contains("was removed"));
         assert!(err("[eval]\nepisodes = 0").contains("eval.episodes"));
+        // Regressions: both passed planning (the first failed each run after training, the
+        // second panicked adding up the grid's steps).
+        assert!(err("[eval]\nepisodes = 1000000").contains("eval.episodes"));
+        assert!(
+            err("[base]\ntotal_steps = 9_000_000_000_000_000_000\n[grid]\nseed = [1, 2, 3]")
+                .contains("2^64")
+        );
+        let shared = err("[grid]\nseed = [1, 2, 1]");
+        assert!(
+            shared.contains("cells 1 and 3 would share the folder seed-1"),
+            "{shared}"
+        );
         assert!(err("[grid]\na = [1,2,3,4,5,6,7,8,9,10]\nb = [1,2,3,4,5,6,7,8,9,10]\nc = [1,2,3,4,5,6,7,8,9,10]\nd = [1,2,3,4,5,6,7,8,9,10]\ne = [1, 2]").contains("more than"));
     }
 }

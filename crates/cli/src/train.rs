@@ -68,6 +68,20 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             .map_err(|e| bad_input(format!("--resume: {}: {e}", checkpoint.display())))?;
         let mut trainer = Trainer::from_checkpoint_on(&bytes, request.device.device()?)
             .map_err(|e| bad_input(format!("--resume: {e}")))?;
+        // Regression: another run's checkpoint put here was resumed, rewrote config.json and
+        // appended its updates to this run's metrics.
+        if let Some(folder_config) = read_config(&request.out.join(CONFIG_FILE))? {
+            let differences = config_differences(trainer.config(), &folder_config, CONFIG_FILE);
+            if !differences.is_empty() {
+                return Err(bad_input(format!(
+                    "--resume: {} is the checkpoint of another run than its folder's \
+                     {CONFIG_FILE} describes ({}): put the run's own checkpoint back, or \
+                     resume this one in a folder of its own",
+                    checkpoint.display(),
+                    differences.join(", ")
+                )));
+            }
+        }
         if let Some(steps) = request.resume_steps {
             // A run that stopped at this budget is done (a sweep killed while evaluating it
             // resumes it so); one that trained past it cannot be made shorter.
@@ -168,29 +182,108 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     )
 }
 
+/// The config in `path`, or `None` when there is no such file.
+pub(crate) fn read_config(path: &Path) -> Result<Option<TrainConfig>> {
+    match fs::read_to_string(path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| bad_input(format!("{}: not a training config: {e}", path.display()))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(bad_input(format!("{}: {e}", path.display()))),
+    }
+}
+
+/// The fields in which the experiment `started` differs from `wanted`, which `source` gives
+/// (`scenario "arm" here, "nav1" in the grid`), budgets aside and defaults resolved; empty
+/// when they are the same.
+pub(crate) fn config_differences(
+    started: &TrainConfig,
+    wanted: &TrainConfig,
+    source: &str,
+) -> Vec<String> {
+    let mut started = started.clone();
+    started.total_steps = wanted.total_steps;
+    let as_json = |c: TrainConfig| serde_json::to_value(c.resolved()).unwrap_or(Value::Null);
+    let mut out = Vec::new();
+    json_differences(
+        "",
+        &as_json(started),
+        &as_json(wanted.clone()),
+        source,
+        &mut out,
+    );
+    out
+}
+
+/// Appends `path a here, b in SOURCE` for every leaf where `a` and `b` differ.
+fn json_differences(path: &str, a: &Value, b: &Value, source: &str, out: &mut Vec<String>) {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for key in x.keys().chain(y.keys().filter(|k| !x.contains_key(*k))) {
+                let inner = if path.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{path}.{key}")
+                };
+                let null = Value::Null;
+                json_differences(
+                    &inner,
+                    x.get(key).unwrap_or(&null),
+                    y.get(key).unwrap_or(&null),
+                    source,
+                    out,
+                );
+            }
+        }
+        _ if a != b => out.push(format!("{path} {a} here, {b} in {source}")),
+        _ => {}
+    }
+}
+
 /// The lock file of a run folder.
 pub const LOCK_FILE: &str = ".lock";
 
 /// Creates `folder` if needed and takes its lock: a second run on the same folder is refused
 /// while the first runs.
 fn lock_folder(folder: &Path) -> Result<fs::File> {
-    fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
-    let file = fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(folder.join(LOCK_FILE))
-        .with_context(|| format!("opening {}", folder.join(LOCK_FILE).display()))?;
-    match file.try_lock() {
-        Ok(()) => Ok(file),
-        Err(fs::TryLockError::WouldBlock) => Err(bad_input(format!(
+    match try_lock(folder, LOCK_FILE)? {
+        Some(file) => Ok(file),
+        None => Err(bad_input(format!(
             "{} is in use by another run (its {LOCK_FILE} is held)",
             folder.display()
         ))),
+    }
+}
+
+/// Opens `folder/name` (creating both if needed) and takes its exclusive lock, which the OS
+/// releases when the file is closed or the process ends; `None` when another process holds it.
+pub(crate) fn try_lock(folder: &Path, name: &str) -> Result<Option<fs::File>> {
+    let file = open_lock(folder, name)?;
+    match file.try_lock() {
+        Ok(()) => Ok(Some(file)),
+        Err(fs::TryLockError::WouldBlock) => Ok(None),
         Err(fs::TryLockError::Error(e)) => {
-            Err(anyhow::Error::new(e).context(format!("locking {}", folder.display())))
+            Err(anyhow::Error::new(e).context(format!("locking {}", folder.join(name).display())))
         }
     }
+}
+
+/// Takes the lock of `folder/name` like [`try_lock`], waiting while another process holds it.
+pub(crate) fn wait_for_lock(folder: &Path, name: &str) -> Result<fs::File> {
+    let file = open_lock(folder, name)?;
+    file.lock()
+        .with_context(|| format!("locking {}", folder.join(name).display()))?;
+    Ok(file)
+}
+
+fn open_lock(folder: &Path, name: &str) -> Result<fs::File> {
+    fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
+    fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(folder.join(name))
+        .with_context(|| format!("opening {}", folder.join(name).display()))
 }
 
 /// Keeps only the metrics lines of updates the checkpoint holds: a run stopped between two

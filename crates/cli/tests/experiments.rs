@@ -375,3 +375,262 @@ fn bad_grids_and_folders_are_refused() {
     let output = siams(&["embed", "--checkpoint", path(&grid), "--out", path(&dir.0)]);
     assert_eq!(output.status.code(), Some(2));
 }
+
+/// A one-run grid of `GRID`'s tiny runs (SIAMS, seed 1) in `dir`, and its sweep folder.
+fn one_run_grid(dir: &TempDir) -> (PathBuf, PathBuf) {
+    let grid = dir.0.join("grid.toml");
+    let text = GRID
+        .replace(r#"method = ["siams", "naive"]"#, r#"method = ["siams"]"#)
+        .replace("seed = [1, 2]", "seed = [1]");
+    std::fs::write(&grid, text).unwrap();
+    (grid, dir.0.join("runs"))
+}
+
+/// Every file under `dir` (relative path → bytes), lock files aside.
+fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(at) = stack.pop() {
+        for entry in std::fs::read_dir(&at).unwrap().flatten() {
+            let p = entry.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if !p.file_name().unwrap().to_string_lossy().ends_with(".lock") {
+                files.insert(
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    files
+}
+
+/// Runs `args`, expects exit status 2, and returns its stderr.
+fn refused(args: &[&str]) -> String {
+    let output = siams(args);
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+    stderr
+}
+
+/// Regression: `seed = [1, 1]` planned two runs into one folder, and the second's fresh start
+/// removed the finished first run's files.
+#[test]
+fn a_grid_whose_cells_would_share_a_folder_is_refused_before_anything_runs() {
+    let dir = TempDir::fresh("sharedcell");
+    let (grid, out) = one_run_grid(&dir);
+    assert_eq!(
+        lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"])
+            .last()
+            .unwrap()["finished"],
+        1
+    );
+    let before = snapshot(&out);
+    std::fs::write(
+        &grid,
+        std::fs::read_to_string(&grid)
+            .unwrap()
+            .replace("seed = [1]", "seed = [1, 1]"),
+    )
+    .unwrap();
+    for dry in [true, false] {
+        let mut args = vec!["sweep", path(&grid), "--out", path(&out), "--quiet"];
+        if dry {
+            args.push("--dry-run");
+        }
+        let message = refused(&args);
+        assert!(
+            message.contains("share the folder method-siams_seed-1"),
+            "{message}"
+        );
+    }
+    assert_eq!(snapshot(&out), before);
+}
+
+/// Regression: an evaluation size only `siams eval` checked passed `--dry-run` and failed
+/// every run after its training.
+#[test]
+fn a_grid_whose_evaluations_would_fail_is_refused_when_planned() {
+    let dir = TempDir::fresh("badeval");
+    let (grid, out) = one_run_grid(&dir);
+    std::fs::write(
+        &grid,
+        std::fs::read_to_string(&grid)
+            .unwrap()
+            .replace("episodes = 2", "episodes = 1000000"),
+    )
+    .unwrap();
+    let message = refused(&["sweep", path(&grid), "--out", path(&out), "--dry-run"]);
+    assert!(message.contains("eval.episodes"), "{message}");
+    assert!(!out.exists(), "nothing was written");
+}
+
+/// Regression: two sweeps on one `--out` each deleted the other's files before one lost the
+/// folder lock. A sweep now takes the folder's `.sweep.lock` before it reads anything.
+#[test]
+fn a_second_sweep_on_the_same_folder_is_refused_and_touches_nothing() {
+    let dir = TempDir::fresh("twosweeps");
+    let (grid, out) = one_run_grid(&dir);
+    lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    // A start killed before its first checkpoint, which a sweep's fresh start would move aside.
+    let run = out.join("method-siams_seed-1");
+    std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
+    std::fs::remove_file(run.join("eval.json")).unwrap();
+    let before = snapshot(&out);
+    // The first sweep, still running (its lock held).
+    let lock = std::fs::File::create(out.join(".sweep.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let message = refused(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert!(message.contains("another sweep is running"), "{message}");
+    assert_eq!(snapshot(&out), before);
+    drop(lock);
+    // Alone, it starts the run again, keeping what the killed start left in stale-1.
+    lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    for file in [
+        "metrics.jsonl",
+        "config.json",
+        "sweep-config.json",
+        "eval-holdout.json",
+    ] {
+        assert_eq!(
+            std::fs::read(run.join("stale-1").join(file)).unwrap(),
+            before[&PathBuf::from("method-siams_seed-1").join(file)],
+            "{file}"
+        );
+    }
+    assert!(run.join("checkpoint.bin").exists() && run.join("eval.json").exists());
+}
+
+/// Regression: after `kill -TERM` of a sweep its `siams train` child ran on, and a sweep
+/// restarted at once deleted that live run's files before failing on its lock. The sweep now
+/// waits for the run folder's lock before it reads the run's status or touches a file.
+#[test]
+fn a_restarted_sweep_waits_for_a_run_still_in_progress() {
+    let dir = TempDir::fresh("liverun");
+    let (grid, out) = one_run_grid(&dir);
+    lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    let run = out.join("method-siams_seed-1");
+    std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
+    std::fs::remove_file(run.join("eval.json")).unwrap();
+    let before = snapshot(&out);
+    // The live run of the stopped sweep holds its folder's lock.
+    let live = std::fs::File::create(run.join(".lock")).unwrap();
+    live.try_lock().unwrap();
+    let sweep = Command::new(env!("CARGO_BIN_EXE_siams"))
+        .args(["sweep", path(&grid), "--out", path(&out), "--quiet"])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let during = snapshot(&out);
+    let grid_copy = PathBuf::from("grid.toml");
+    let unchanged = |snap: &std::collections::BTreeMap<PathBuf, Vec<u8>>| {
+        snap.iter()
+            .filter(|(p, _)| **p != grid_copy)
+            .map(|(p, b)| (p.clone(), b.clone()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        unchanged(&during),
+        unchanged(&before),
+        "files moved while the run was live"
+    );
+    drop(live);
+    let output = sweep.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(stderr.contains("waiting for the run in"), "{stderr}");
+    assert!(run.join("checkpoint.bin").exists() && run.join("eval.json").exists());
+}
+
+/// Regression: a finished run kept without its checkpoint (as `docs/results/runs` keeps them)
+/// was wiped and trained again when the grid's budget was lowered.
+#[test]
+fn a_finished_run_without_its_checkpoint_is_kept_when_the_budget_changes() {
+    let dir = TempDir::fresh("nockp");
+    let (grid, out) = one_run_grid(&dir);
+    lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    let run = out.join("method-siams_seed-1");
+    std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
+    let before = snapshot(&out);
+    let text = std::fs::read_to_string(&grid).unwrap();
+    std::fs::write(&grid, text.replace("total_steps = 128", "total_steps = 64")).unwrap();
+    let message = refused(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert!(
+        message.contains("evaluated at 128 steps and no checkpoint"),
+        "{message}"
+    );
+    assert_eq!(snapshot(&out), before);
+}
+
+/// Regression: an arm run placed where a nav1 grid expects its run was resumed, evaluated and
+/// reported as the nav1 run; and `train --resume` with the arm's checkpoint in a nav1 folder
+/// rewrote its config.json and appended arm updates to its metrics.
+#[test]
+fn a_run_of_another_config_in_a_runs_folder_is_refused_naming_both() {
+    let dir = TempDir::fresh("adopt");
+    let (grid, out) = one_run_grid(&dir);
+    let arm_grid = dir.0.join("arm.toml");
+    std::fs::write(
+        &arm_grid,
+        std::fs::read_to_string(&grid)
+            .unwrap()
+            .replace("[base]", "[base]\nscenario = \"arm\""),
+    )
+    .unwrap();
+    let arm_out = dir.0.join("arm-runs");
+    lines(&["sweep", path(&arm_grid), "--out", path(&arm_out), "--quiet"]);
+    lines(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    let (arm_run, run) = (
+        arm_out.join("method-siams_seed-1"),
+        out.join("method-siams_seed-1"),
+    );
+
+    // The arm's checkpoint in the nav1 run's folder.
+    let before = snapshot(&out);
+    let nav_checkpoint = std::fs::read(run.join("checkpoint.bin")).unwrap();
+    std::fs::copy(arm_run.join("checkpoint.bin"), run.join("checkpoint.bin")).unwrap();
+    let message = refused(&[
+        "train",
+        "--resume",
+        "--steps",
+        "256",
+        "--out",
+        path(&run),
+        "--quiet",
+    ]);
+    assert!(
+        message.contains("another run") && message.contains("scenario \"arm\" here, \"nav1\""),
+        "{message}"
+    );
+    std::fs::write(run.join("checkpoint.bin"), &nav_checkpoint).unwrap();
+    assert_eq!(snapshot(&out), before);
+
+    // The arm's whole folder, without its sweep-config.json, where the nav1 run goes.
+    std::fs::remove_dir_all(&run).unwrap();
+    std::fs::create_dir_all(&run).unwrap();
+    for file in [
+        "config.json",
+        "checkpoint.bin",
+        "metrics.jsonl",
+        "eval.json",
+        "eval-holdout.json",
+    ] {
+        std::fs::copy(arm_run.join(file), run.join(file)).unwrap();
+    }
+    let before = snapshot(&out);
+    let message = refused(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert!(
+        message.contains("another config")
+            && message.contains("scenario \"arm\" here, \"nav1\" in the grid"),
+        "{message}"
+    );
+    assert_eq!(snapshot(&out), before);
+
+    // Files that cannot say which run they are: refused too.
+    std::fs::remove_file(run.join("config.json")).unwrap();
+    let message = refused(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
+    assert!(message.contains("cannot"), "{message}");
+}

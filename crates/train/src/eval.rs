@@ -464,15 +464,25 @@ pub async fn evaluate(
     run_eval(config, actor, &mut runner, &tasks, eval).await
 }
 
-/// Runs `eval` with `actor` (`curriculum` stands for every curriculum task when `eval` names
-/// none).
-pub(crate) async fn run_eval(
+/// Checks `eval` against the run `config` without running an episode: the sizes, the spec
+/// region and the fixed specs' propositions, as [`evaluate`] checks them before its first
+/// episode (`siams sweep` refuses a grid whose evaluations would fail before it trains).
+pub fn check_eval(config: &TrainConfig, eval: &EvalConfig) -> Result<(), TrainError> {
+    let curriculum = if eval.tasks.is_empty() {
+        curriculum_tasks(config)?.concat()
+    } else {
+        Vec::new()
+    };
+    checked(config, eval, &curriculum).map(|_| ())
+}
+
+/// The tasks `eval` runs (`curriculum` when it names none) and the region its specs come
+/// from, once its sizes and specs are checked.
+fn checked<'a>(
     config: &TrainConfig,
-    actor: Actor<'_>,
-    runner: &mut EpisodeRunner,
-    curriculum: &[String],
-    eval: &EvalConfig,
-) -> Result<EvalReport, TrainError> {
+    eval: &'a EvalConfig,
+    curriculum: &'a [String],
+) -> Result<(&'a [String], SpecRegion), TrainError> {
     check_size("eval.episodes", eval.episodes, MAX_EPISODES_PER_TASK)?;
     check_size("eval.parallel", eval.parallel, MAX_PARALLEL)?;
     let tasks = if eval.tasks.is_empty() {
@@ -502,6 +512,19 @@ pub(crate) async fn run_eval(
             ),
         ));
     }
+    Ok((tasks, region))
+}
+
+/// Runs `eval` with `actor` (`curriculum` stands for every curriculum task when `eval` names
+/// none).
+pub(crate) async fn run_eval(
+    config: &TrainConfig,
+    actor: Actor<'_>,
+    runner: &mut EpisodeRunner,
+    curriculum: &[String],
+    eval: &EvalConfig,
+) -> Result<EvalReport, TrainError> {
+    let (tasks, region) = checked(config, eval, curriculum)?;
     let jobs = jobs_for(tasks, eval.episodes, eval.seed, eval.spec_seed);
     let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(eval.seed ^ EVAL_STREAM, NOISE_STREAM, 0));
     let settings = RunSettings {

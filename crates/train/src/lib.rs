@@ -101,7 +101,9 @@ pub use container::checksum as fnv1a64;
 pub use curriculum::{CurriculumState, TaskResult, TestRecord};
 pub use embedding::{EMBED_STREAM, EmbedPoint, EmbedRollouts, spec_units};
 pub use error::TrainError;
-pub use eval::{EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, TaskEval, evaluate};
+pub use eval::{
+    EVAL_STREAM, EvalConfig, EvalRegion, EvalReport, SPEC_STREAM, TaskEval, check_eval, evaluate,
+};
 pub use policy::{
     EvalSummary, POLICY_MAGIC, POLICY_VERSION, PolicyAbout, PolicyParts, read_policy,
 };
