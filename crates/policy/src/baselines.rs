@@ -5,9 +5,15 @@
 //! concatenates the task embedding and runs the shared actor and critic heads, exactly as for
 //! SIAMS. None of them uses FiLM.
 //!
-//! The *context* of CARE and Soft-Module is `[task embedding (32), one-hot next symbol,
-//! spec]`: the paper's "concatenated (one-hot) task and specification vector", with the GNN
-//! embedding standing in for the whole task and the one-hot for its next symbol.
+//! Every baseline's *context* is the same, [`context`]: `[one-hot next symbol, spec]`. The
+//! paper describes Naive's and CARE's inputs in the same words ("a one-hot task vector and a
+//! specification vector", "a concatenated one-hot task and a specification vector") and
+//! Soft-Module's alike ("a concatenated task and specification vector"); the one-hot stands
+//! for the task's next symbol, the one the spec belongs to. The whole task reaches every
+//! method the same way, as SIAMS's: the GNN's embedding concatenated to the body's output
+//! before the actor and critic. (Before issue 26, CARE's and Soft-Module's context also held
+//! the GNN's embedding, so their attention and routing saw the whole task and Naive's did not;
+//! the `state` Table 1 rows of CARE and Soft-Module in `docs/results` were trained so.)
 
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
@@ -19,6 +25,12 @@ use siams_spec::SPEC_DIM;
 use crate::error::PolicyError;
 use crate::input::PolicyInput;
 use crate::state::StateEncoder;
+
+/// The baselines' context `[B, max_symbols + SPEC_DIM]`: the one-hot next symbol and its
+/// spec (see the module's docs).
+pub fn context(input: &PolicyInput) -> Tensor<2> {
+    Tensor::cat(vec![input.next_symbol.clone(), input.spec.clone()], 1)
+}
 
 /// The Naive baseline's layout.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -67,8 +79,7 @@ impl NaiveBody {
     /// The state embedding `[B, output_len]`.
     pub fn forward(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
         let state = self.encoder.forward(&input.obs, None)?;
-        let ctx = Tensor::cat(vec![input.next_symbol.clone(), input.spec.clone()], 1);
-        let ctx = relu(self.context.forward(ctx));
+        let ctx = relu(self.context.forward(context(input)));
         Ok(Tensor::cat(vec![state, ctx], 1))
     }
 }
@@ -94,7 +105,7 @@ impl Default for CareConfig {
 
 /// **CARE** (Sodhani et al. 2021, mixture of encoders): `k` independent state encoders
 /// (six CNNs by default), each flattened to `[B, D]`, mixed by attention weights from the
-/// context: `z = ReLU(W_c·[task, onehot, c] + b_c)` (the one-layer context encoder),
+/// context: `z = ReLU(W_c·[onehot, c] + b_c)` (the one-layer context encoder),
 /// `w = softmax(W_a·z + b_a)` over the `k` encoders, state `= Σ_i w_i · enc_i(o)`; the body
 /// outputs `[state, z]`.
 ///
@@ -105,19 +116,17 @@ impl Default for CareConfig {
 pub struct CareBody {
     /// The `k` state encoders.
     pub encoders: Vec<StateEncoder>,
-    /// `Linear(task + max_symbols + SPEC_DIM → context_dim)`.
+    /// `Linear(max_symbols + SPEC_DIM → context_dim)`.
     pub context: Linear,
     /// `Linear(context_dim → k)`: attention scores over the encoders.
     pub attention: Linear,
 }
 
 impl CareBody {
-    /// Builds the body from `make_encoder` (called `k` times) for a task embedding of
-    /// `task_dim`.
+    /// Builds the body from `make_encoder` (called `k` times) for `max_symbols` symbols.
     pub fn new(
         mut make_encoder: impl FnMut() -> Result<StateEncoder, PolicyError>,
         config: &CareConfig,
-        task_dim: usize,
         max_symbols: usize,
         device: &Device,
     ) -> Result<Self, PolicyError> {
@@ -131,8 +140,7 @@ impl CareBody {
             .collect::<Result<Vec<_>, _>>()?;
         Ok(CareBody {
             encoders,
-            context: LinearConfig::new(task_dim + max_symbols + SPEC_DIM, config.context_dim)
-                .init(device),
+            context: LinearConfig::new(max_symbols + SPEC_DIM, config.context_dim).init(device),
             attention: LinearConfig::new(config.context_dim, config.encoders).init(device),
         })
     }
@@ -142,7 +150,7 @@ impl CareBody {
         self.encoders[0].output_len() + self.context.weight.dims()[1]
     }
 
-    /// The attention weights `[B, k]` for a context `[B, task + max_symbols + SPEC_DIM]`
+    /// The attention weights `[B, k]` for a [`context`] `[B, max_symbols + SPEC_DIM]`
     /// (rows sum to one), and the context encoding `z`.
     pub fn attention(&self, context: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
         let z = relu(self.context.forward(context));
@@ -150,12 +158,8 @@ impl CareBody {
     }
 
     /// The state embedding `[B, output_len]`.
-    pub fn forward(&self, input: &PolicyInput, task: &Tensor<2>) -> Result<Tensor<2>, PolicyError> {
-        let context = Tensor::cat(
-            vec![task.clone(), input.next_symbol.clone(), input.spec.clone()],
-            1,
-        );
-        let (weights, z) = self.attention(context);
+    pub fn forward(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
+        let (weights, z) = self.attention(context(input));
         let features = self
             .encoders
             .iter()
@@ -192,7 +196,7 @@ impl Default for SoftModuleConfig {
 
 /// **Soft-Module** (Yang et al. 2020, soft modularisation), simplified: the flattened CNN
 /// features are embedded, `x = ReLU(W_s·CNN(o))`, and the context
-/// `[task, onehot, c]` too, `z = ReLU(W_z·ctx)`. Layer 0's modules read `x`:
+/// `[onehot, c]` too, `z = ReLU(W_z·ctx)`. Layer 0's modules read `x`:
 /// `o⁰_j = ReLU(W⁰_j·x)`. Between layers a routing network maps `z` to probabilities
 /// `p^l: [B, M, M]` (softmax over source modules, one row per destination module) and
 /// layer `l + 1`'s module `j` reads `Σ_i p^l_{j,i} · o^l_i`: `o^{l+1}_j = ReLU(W^{l+1}_j · …)`.
@@ -209,7 +213,7 @@ pub struct SoftModuleBody {
     pub encoder: StateEncoder,
     /// `Linear(encoder output → width)`.
     pub state_embed: Linear,
-    /// `Linear(task + max_symbols + SPEC_DIM → width)`.
+    /// `Linear(max_symbols + SPEC_DIM → width)`.
     pub context_embed: Linear,
     /// The modules, layer after layer: module `j` of layer `l` is `modules[l·M + j]`.
     pub modules: Vec<Linear>,
@@ -221,11 +225,10 @@ pub struct SoftModuleBody {
 }
 
 impl SoftModuleBody {
-    /// Builds the body around `encoder` for a task embedding of `task_dim`.
+    /// Builds the body around `encoder` for `max_symbols` symbols.
     pub fn new(
         encoder: StateEncoder,
         config: &SoftModuleConfig,
-        task_dim: usize,
         max_symbols: usize,
         device: &Device,
     ) -> Result<Self, PolicyError> {
@@ -237,7 +240,7 @@ impl SoftModuleBody {
         }
         Ok(SoftModuleBody {
             state_embed: LinearConfig::new(encoder.output_len(), w).init(device),
-            context_embed: LinearConfig::new(task_dim + max_symbols + SPEC_DIM, w).init(device),
+            context_embed: LinearConfig::new(max_symbols + SPEC_DIM, w).init(device),
             modules: (0..l * m)
                 .map(|_| LinearConfig::new(w, w).init(device))
                 .collect(),
@@ -263,15 +266,11 @@ impl SoftModuleBody {
     }
 
     /// The state embedding `[B, width]`.
-    pub fn forward(&self, input: &PolicyInput, task: &Tensor<2>) -> Result<Tensor<2>, PolicyError> {
+    pub fn forward(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
         let m = self.per_layer;
         let features = self.encoder.forward(&input.obs, None)?;
         let x = relu(self.state_embed.forward(features));
-        let context = Tensor::cat(
-            vec![task.clone(), input.next_symbol.clone(), input.spec.clone()],
-            1,
-        );
-        let z = relu(self.context_embed.forward(context));
+        let z = relu(self.context_embed.forward(context(input)));
         let [b, w] = x.dims();
         let mut outs: Vec<Tensor<2>> = self.modules[..m]
             .iter()

@@ -204,14 +204,12 @@ impl PolicyConfig {
             Method::Care => Body::Care(CareBody::new(
                 encoder,
                 &self.care,
-                task_dim,
                 self.max_symbols,
                 device,
             )?),
             Method::SoftModule => Body::SoftModule(SoftModuleBody::new(
                 encoder()?,
                 &self.soft_module,
-                task_dim,
                 self.max_symbols,
                 device,
             )?),
@@ -288,13 +286,15 @@ impl Body {
         }
     }
 
-    /// The state embedding `[B, output_len]` given the task embedding `[B, 32]`.
-    pub fn forward(&self, input: &PolicyInput, task: &Tensor<2>) -> Result<Tensor<2>, PolicyError> {
+    /// The state embedding `[B, output_len]`: the observation conditioned on the next
+    /// symbol and its spec, never on the rest of the task (which the actor and critic read
+    /// from the GNN's embedding, alike for every method).
+    pub fn forward(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
         match self {
             Body::Siams(b) => b.forward(input),
             Body::Naive(b) => b.forward(input),
-            Body::Care(b) => b.forward(input, task),
-            Body::SoftModule(b) => b.forward(input, task),
+            Body::Care(b) => b.forward(input),
+            Body::SoftModule(b) => b.forward(input),
         }
     }
 }
@@ -396,7 +396,7 @@ impl ActorCritic {
     pub fn embed(&self, input: &PolicyInput) -> Result<Tensor<2>, PolicyError> {
         self.check(input)?;
         let task = self.task_embedding(input);
-        let state = self.body.forward(input, &task)?;
+        let state = self.body.forward(input)?;
         Ok(Tensor::cat(vec![state, task], 1))
     }
 

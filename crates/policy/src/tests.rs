@@ -328,11 +328,7 @@ fn care_attention_and_soft_module_routing_are_distributions() {
     let care_config = config(Method::Care, CATEGORICAL, ObservationConfig::Pixels);
     let care = care_config.init(&device).unwrap();
     let batch = input(&fx, &care_config, 3, &device);
-    let task = care.task_embedding(&batch);
-    let context = Tensor::cat(
-        vec![task.clone(), batch.next_symbol.clone(), batch.spec.clone()],
-        1,
-    );
+    let context = crate::baselines::context(&batch);
     let Body::Care(body) = &care.body else {
         unreachable!()
     };
@@ -354,5 +350,34 @@ fn care_attention_and_soft_module_routing_are_distributions() {
     assert_eq!(p.dims(), [3, 2, 2]);
     for s in p.sum_dim(2).into_data().try_to_vec::<f32>().unwrap() {
         assert!((s - 1.0).abs() < 1e-5);
+    }
+}
+
+/// The baselines condition on the next symbol and its spec, as SIAMS does, and on nothing
+/// else of the task: every body gives the same state embedding for two batches that differ
+/// only in their formulas (the GNN's embedding joins afterwards, for every method alike).
+#[test]
+fn no_body_reads_the_task_beyond_its_next_symbol() {
+    let device = Device::flex();
+    let fx = fixture();
+    for method in Method::ALL {
+        let config = config(method, CATEGORICAL, ObservationConfig::Pixels);
+        let model = config.init(&device).unwrap();
+        let batch = input(&fx, &config, 3, &device);
+        let mut other = batch.clone();
+        let reversed: Vec<Formula> = (0..3)
+            .map(|i| fx.formulas[(i + 1) % fx.formulas.len()])
+            .collect();
+        other.tasks = GraphBatch::build(&fx.store, &fx.vocab, &reversed, &device).unwrap();
+        assert_ne!(
+            values(model.task_embedding(&batch)),
+            values(model.task_embedding(&other)),
+            "{method:?}: the two batches' tasks differ"
+        );
+        assert_eq!(
+            values(model.body.forward(&batch).unwrap()),
+            values(model.body.forward(&other).unwrap()),
+            "{method:?}"
+        );
     }
 }
