@@ -129,8 +129,16 @@ impl Scenario {
         Curriculum::new(store, &names, self.max_level())
     }
 
-    /// How many of the state encoder's last layers FiLM modulates by default: the paper's best
-    /// (Table 2) — the last one for navigation, all three for the arm.
+    /// How many of the state encoder's last layers FiLM modulates by default: the last one for
+    /// navigation, all three for the arm, as Table 2's caption says the paper's other results
+    /// use ("applying modulations only to the last layer for navigation and to all layers for
+    /// inspection").
+    ///
+    /// The paper contradicts itself for navigation: Table 2's bold (best) navigation cell is
+    /// "last and 2nd layers" (0.90 ± 0.16, against 0.88 ± 0.20 for the last layer alone), and
+    /// Table 1's nav2 SIAMS figure, 0.90 ± 0.16, is that row's, not the last layer's. siams
+    /// follows the caption's words; Table 2's grids run all three placements, so the choice
+    /// is measured rather than assumed (`docs/results`).
     pub fn film_last_layers(self) -> usize {
         match self {
             Scenario::Nav1 | Scenario::Nav2 => 1,

@@ -411,12 +411,21 @@ impl TrainConfig {
     }
 
     /// The config with the scenario's defaults filled in where it leaves them unset (the step
-    /// budget and the entropy bonus): what a trainer runs. Two configs run the same
-    /// experiment exactly when their resolved forms are equal.
+    /// budget, the entropy bonus, FiLM's layers): what a trainer runs and writes into every
+    /// checkpoint and `config.json`. Two configs run the same experiment exactly when their
+    /// resolved forms are equal.
     pub fn resolved(mut self) -> TrainConfig {
         self.total_steps = Some(self.step_budget());
         self.ppo.entropy_coef = Some(self.entropy_coef());
+        self.film_layers = Some(self.film_layers_or_default());
         self
+    }
+
+    /// The FiLM layers: [`TrainConfig::film_layers`] or the scenario's default
+    /// ([`Scenario::film_last_layers`]).
+    pub fn film_layers_or_default(&self) -> FilmLayers {
+        self.film_layers
+            .unwrap_or_else(|| FilmLayers::last(self.scenario.film_last_layers()))
     }
 
     /// The step budget: [`TrainConfig::total_steps`] or the scenario's paper budget.
@@ -484,9 +493,7 @@ impl TrainConfig {
                 init_log_std: 0.0,
             },
         };
-        let film_layers = self
-            .film_layers
-            .unwrap_or_else(|| FilmLayers::last(self.scenario.film_last_layers()));
+        let film_layers = self.film_layers_or_default();
         let mut store = Store::new();
         let vocab = self.vocabulary(&mut store)?;
         Ok(PolicyConfig {
@@ -563,6 +570,37 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("env"), "{err}");
+    }
+
+    /// Regression: `config.json` kept `film_layers: null` though ARCHITECTURE.md says every
+    /// default is written out. (`test.tasks_per_level` is left unset where it means "every
+    /// task"; `holdout` and `state_encoder` may be null by choice, not by default.)
+    #[test]
+    fn resolved_configs_write_the_scenarios_defaults_out() {
+        for scenario in Scenario::ALL {
+            let config = TrainConfig {
+                scenario,
+                ..TrainConfig::default()
+            };
+            let resolved = config.clone().resolved();
+            assert_eq!(resolved.total_steps, Some(scenario.paper_steps()));
+            assert_eq!(resolved.ppo.entropy_coef, Some(config.entropy_coef()));
+            assert_eq!(
+                resolved.film_layers,
+                Some(FilmLayers::last(scenario.film_last_layers()))
+            );
+            let json = serde_json::to_value(&resolved).unwrap();
+            for field in ["total_steps", "film_layers"] {
+                assert!(!json[field].is_null(), "{scenario}: {field}");
+            }
+            assert!(!json["ppo"]["entropy_coef"].is_null(), "{scenario}");
+            // Resolving twice changes nothing, and the policy is the one the defaults give.
+            assert_eq!(resolved.clone().resolved(), resolved);
+            assert_eq!(
+                resolved.policy_config().unwrap(),
+                config.policy_config().unwrap()
+            );
+        }
     }
 
     #[test]
