@@ -21,7 +21,7 @@ use siams_report::{Figure, Pca, PointColour, Scatter3, ScatterPoint, hue_ramp};
 use siams_spec::SymbolSpec;
 use siams_train::{Agent, EmbedPoint, EmbedRollouts, block_on, spec_units};
 
-use crate::files::{write_atomic, write_json_atomic};
+use crate::files::{check_output_folder, write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 
 /// The most episodes one call collects.
@@ -48,6 +48,7 @@ pub fn embed(request: &EmbedRequest, out: &mut dyn Write) -> Result<()> {
             request.episodes
         )));
     }
+    check_output_folder(&request.out)?;
     let bytes = std::fs::read(&request.checkpoint)
         .map_err(|e| bad_input(format!("{}: {e}", request.checkpoint.display())))?;
     let mut agent = Agent::from_bytes(&bytes, request.seed)

@@ -9,7 +9,7 @@ use siams_env::view::{View, render_view};
 use siams_env::{Env, Obs, ObsMode, Scenario, TaskEnv};
 use siams_spec::Pose;
 
-use crate::files::write_atomic;
+use crate::files::{check_output_file, write_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::specs::{SpecArgs, read_specs};
 
@@ -48,6 +48,7 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
             "the image size must be between 1 and {MAX_SIDE} on each side, got {width}×{height}"
         )));
     }
+    check_output_file(request.out, &[])?;
     let mut env =
         TaskEnv::new(request.scenario, ObsMode::Pixels).map_err(|e| bad_input(e.to_string()))?;
     if let Some(formula) = request.formula {

@@ -10,7 +10,7 @@ use anyhow::Result;
 use serde::Serialize;
 use siams_train::{EvalSummary, PolicyAbout, read_policy};
 
-use crate::files::write_atomic;
+use crate::files::{check_output_file, write_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::train::{EvalRequest, evaluate, load_policy};
 
@@ -41,6 +41,8 @@ struct ExportReport<'a> {
 /// both summaries, and prints an [`ExportReport`] line.
 pub fn export_policy(request: &ExportRequest, out: &mut dyn Write) -> Result<()> {
     let path = &request.checkpoint;
+    // Regression: `--out` at the checkpoint overwrote the file it read.
+    check_output_file(&request.out, &[path])?;
     let bytes = std::fs::read(path).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
     let mut parts =
         read_policy(&bytes).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;

@@ -2,6 +2,11 @@
 //! written to a temporary beside it and renamed over it, so a full disk or a killed process
 //! never leaves a truncated file or destroys the one that was there. A failed write removes
 //! its temporary. (Append-only logs — `metrics.jsonl`, `train.log` — are not rewritten.)
+//!
+//! Only a regular file is ever replaced: a symbolic link, a folder, a device or a FIFO where a
+//! file is to go is refused, and so is the very file a command reads. Commands check their
+//! `--out` with [`check_output_file`] or [`check_output_folder`] before the work that takes
+//! long, so a refusal costs nothing.
 
 use std::fs::{self, File};
 use std::io::{self, Write};
@@ -9,13 +14,85 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
+use crate::output::bad_input;
+
 /// Writes `bytes` to `path` atomically: all of them, or the old file untouched.
 pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<()> {
     write_atomic_with(path, |file| file.write_all(bytes.as_ref()))
 }
 
+/// Refuses an output file that is not a regular file or a new name (a symbolic link, a folder,
+/// a device, a FIFO), one whose folder does not exist, and one that is any of `inputs` (the
+/// files the command reads): `--out` never destroys what it should not.
+pub fn check_output_file(path: &Path, inputs: &[&Path]) -> Result<()> {
+    not_special(path)?;
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        return Err(bad_input(format!(
+            "{}: its folder {} does not exist",
+            path.display(),
+            folder.display()
+        )));
+    }
+    for input in inputs {
+        if same_file(path, input) {
+            return Err(bad_input(format!(
+                "{} is the file this command reads ({}): write to another file",
+                path.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an output folder that exists as something else than a folder.
+pub fn check_output_folder(path: &Path) -> Result<()> {
+    match fs::metadata(path) {
+        Ok(meta) if !meta.is_dir() => Err(bad_input(format!(
+            "{} exists and is not a folder: name a folder for the output files",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses `path` when it exists as anything but a regular file (not following links).
+fn not_special(path: &Path) -> Result<()> {
+    let Ok(meta) = fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let kind = meta.file_type();
+    let what = if kind.is_symlink() {
+        "a symbolic link"
+    } else if kind.is_dir() {
+        "a folder"
+    } else if !kind.is_file() {
+        "a device, FIFO or socket"
+    } else {
+        return Ok(());
+    };
+    Err(bad_input(format!(
+        "{} is {what}: siams writes only regular files; name a file",
+        path.display()
+    )))
+}
+
+/// Whether `a` and `b` name one existing file (through links or other spellings).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
 /// Writes to `path` atomically through `write`, which fills the temporary file.
 fn write_atomic_with(path: &Path, write: impl FnOnce(&mut File) -> io::Result<()>) -> Result<()> {
+    // Checked again at write time: only a regular file is replaced.
+    not_special(path)?;
     let temporary = temporary_beside(path);
     let written = File::create(&temporary).and_then(|mut file| {
         write(&mut file)?;

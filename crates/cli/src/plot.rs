@@ -23,12 +23,14 @@ use siams_env::Scenario;
 use siams_ltl::Store;
 use siams_report::{CurvePoint, Curves, Figure, Heatmap, HeatmapLevel, Series};
 
+use crate::files::check_output_folder;
 use crate::output::{bad_input, write_json_line};
 use crate::table::{RunFolder, read_runs, row_keys, row_label};
 
 /// Draws every figure of the runs under `runs_dir` into `out_dir`; prints one JSON line per
 /// figure (`{"figure", "png", "svg"}`).
 pub fn plot(runs_dir: &Path, out_dir: &Path, out: &mut dyn Write) -> Result<()> {
+    check_output_folder(out_dir)?;
     let runs = read_runs(runs_dir)?;
     if runs.is_empty() {
         return Err(bad_input(format!(

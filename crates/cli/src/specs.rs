@@ -1,11 +1,13 @@
 //! The specs a command fixes: `--spec PROP=v1,v2,…` typed on the command line, and
 //! `--specs FILE`, the JSON the page's "Download specs" writes.
 
-use std::collections::BTreeMap;
+use std::fmt;
+use std::marker::PhantomData;
 use std::path::PathBuf;
 
 use anyhow::Result;
 use serde::Deserialize;
+use serde::de::{self, MapAccess, Visitor};
 use siams_env::{Scenario, TaskEnv};
 use siams_spec::SymbolSpec;
 
@@ -26,7 +28,36 @@ pub struct SpecArgs {
 #[serde(deny_unknown_fields)]
 struct SpecFile {
     scenario: Option<Scenario>,
-    specs: BTreeMap<String, SymbolSpec>,
+    specs: UniqueKeys<SymbolSpec>,
+}
+
+/// A JSON object's entries in file order, refusing a key given twice. (serde_json's maps keep
+/// the last of two silently; a specs file naming a proposition twice is a mistake to report.)
+#[derive(Debug)]
+struct UniqueKeys<V>(Vec<(String, V)>);
+
+impl<'de, V: Deserialize<'de>> Deserialize<'de> for UniqueKeys<V> {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Entries<V>(PhantomData<V>);
+        impl<'de, V: Deserialize<'de>> Visitor<'de> for Entries<V> {
+            type Value = UniqueKeys<V>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object of specs by proposition")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut entries: Vec<(String, V)> = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if entries.iter().any(|(k, _)| *k == key) {
+                        return Err(de::Error::custom(format!("`{key}` is given twice")));
+                    }
+                    let value = map.next_value()?;
+                    entries.push((key, value));
+                }
+                Ok(UniqueKeys(entries))
+            }
+        }
+        deserializer.deserialize_map(Entries(PhantomData))
+    }
 }
 
 /// Every spec `args` fixes for `env`'s propositions, each checked like `--spec`'s; a
@@ -47,7 +78,7 @@ pub fn read_specs(args: &SpecArgs, env: &TaskEnv) -> Result<Vec<(String, SymbolS
             env.scenario()
         )));
     }
-    for (prop, spec) in file.specs {
+    for (prop, spec) in file.specs.0 {
         let kind = env.spec(&prop).map_err(|e| bad(e.to_string()))?.kind();
         if spec.kind() != kind {
             return Err(bad(format!(
@@ -123,5 +154,40 @@ mod tests {
             &env,
         );
         assert!(twice.unwrap_err().to_string().contains("twice"));
+    }
+
+    /// Regression: a specs file naming a proposition twice kept the last one silently.
+    #[test]
+    fn a_specs_file_naming_a_proposition_twice_is_refused() {
+        let env = TaskEnv::new(Scenario::Nav1, ObsMode::State).unwrap();
+        let path = std::env::temp_dir().join(format!("siams-specs-{}.json", std::process::id()));
+        let area = |d: f32| format!(r#"{{"kind": "area", "d": {d}, "theta_deg": 0, "r_d": 1}}"#);
+        let read = |text: String| {
+            std::fs::write(&path, text).unwrap();
+            let args = SpecArgs {
+                values: Vec::new(),
+                file: Some(path.clone()),
+            };
+            read_specs(&args, &env).map_err(|e| e.to_string())
+        };
+        let twice = read(format!(
+            r#"{{"specs": {{"check_letter_left": {}, "check_letter_left": {}}}}}"#,
+            area(2.0),
+            area(3.0)
+        ));
+        assert!(
+            twice
+                .unwrap_err()
+                .contains("`check_letter_left` is given twice")
+        );
+        let once = read(format!(
+            r#"{{"specs": {{"check_letter_left": {}, "check_letter_right": {}}}}}"#,
+            area(2.0),
+            area(3.0)
+        ))
+        .unwrap();
+        assert_eq!(once.len(), 2);
+        assert_eq!(once[0].0, "check_letter_left");
+        std::fs::remove_file(&path).unwrap();
     }
 }

@@ -29,7 +29,7 @@ use serde_json::{Value, json};
 use siams_env::{ObsMode, Scenario};
 use siams_policy::{FilmLayers, MlpConfig};
 use siams_report::{SuccessCounts, Summary, pooled_episode_test, stars, welch_t_test};
-use siams_train::{EvalReport, TrainConfig};
+use siams_train::{EvalRegion, EvalReport, TrainConfig};
 
 use crate::output::{bad_input, warn};
 use crate::train::{CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, METRICS_FILE};
@@ -83,10 +83,20 @@ pub fn read_runs(dir: &Path) -> Result<Vec<RunFolder>> {
     let mut folders = Vec::new();
     find_run_folders(dir, &mut folders, 0);
     folders.sort();
-    let mut runs = Vec::new();
+    let mut runs: Vec<RunFolder> = Vec::new();
+    let mut curricula = BTreeMap::new();
     for folder in folders {
-        match read_run(&folder) {
-            Ok(run) => runs.push(run),
+        match read_run(&folder, &mut curricula) {
+            // Regression: a copy of a run folder (`method-siams.bak`) counted as a second seed.
+            // A run is its resolved config, whatever its folder is called.
+            Ok(run) => match runs.iter().find(|r| r.config == run.config) {
+                Some(first) => warn(&format!(
+                    "skipping {}: the same run as {} (the same resolved config)",
+                    folder.display(),
+                    first.path.display()
+                )),
+                None => runs.push(run),
+            },
             Err(e) => warn(&format!("skipping {}: {e:#}", folder.display())),
         }
     }
@@ -130,15 +140,29 @@ fn find_run_folders(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
     }
 }
 
-fn read_run(folder: &Path) -> Result<RunFolder> {
+/// The run in `folder`, its config resolved; `curricula` caches each scenario's curriculum
+/// tasks, which its evaluations must be over.
+fn read_run(
+    folder: &Path,
+    curricula: &mut BTreeMap<Scenario, BTreeSet<String>>,
+) -> Result<RunFolder> {
     let config: TrainConfig = serde_json::from_str(&fs::read_to_string(folder.join(CONFIG_FILE))?)
         .context("config.json is not a training config")?;
-    let read_eval = |file: &str| -> Result<Option<EvalReport>> {
+    let config = config.resolved();
+    let tasks = match curricula.entry(config.scenario) {
+        std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+        std::collections::btree_map::Entry::Vacant(e) => {
+            e.insert(curriculum_task_names(config.scenario)?)
+        }
+    };
+    let read_eval = |file: &str, region: EvalRegion| -> Result<Option<EvalReport>> {
         match fs::read_to_string(folder.join(file)) {
             Ok(text) => {
                 let report: EvalReport =
                     serde_json::from_str(&text).with_context(|| file.to_owned())?;
                 check_rates(&report).with_context(|| file.to_owned())?;
+                check_eval_is_the_runs(&report, &config, region, tasks)
+                    .with_context(|| file.to_owned())?;
                 Ok(Some(report))
             }
             Err(_) => Ok(None),
@@ -148,12 +172,62 @@ fn read_run(folder: &Path) -> Result<RunFolder> {
     let tests = read_tests(&folder.join(METRICS_FILE))?;
     Ok(RunFolder {
         path: folder.to_path_buf(),
-        eval: read_eval(EVAL_FILE)?,
-        holdout: read_eval(HOLDOUT_EVAL_FILE)?,
+        eval: read_eval(EVAL_FILE, EvalRegion::Training)?,
+        holdout: read_eval(HOLDOUT_EVAL_FILE, EvalRegion::Holdout)?,
         tests,
         fields,
         config,
     })
+}
+
+/// Every curriculum task of `scenario`, as evaluations name them.
+fn curriculum_task_names(scenario: Scenario) -> Result<BTreeSet<String>> {
+    let mut store = siams_ltl::Store::new();
+    let curriculum = scenario
+        .curriculum(&mut store)
+        .map_err(|e| anyhow::anyhow!("the {scenario} curriculum: {e}"))?;
+    Ok((1..=curriculum.max_level())
+        .flat_map(|level| curriculum.tasks(level))
+        .map(|task| store.display(task.formula).to_string())
+        .collect())
+}
+
+/// Regression: an `eval.json` holding a held-out evaluation, another scenario's, or a
+/// hand-made `{"tasks": [], "mean_success": 0.97}` went into the table. An evaluation counts
+/// for its run when its specs came from `region` and it ran every curriculum task of the
+/// run's scenario (`tasks`), each once.
+fn check_eval_is_the_runs(
+    report: &EvalReport,
+    config: &TrainConfig,
+    region: EvalRegion,
+    tasks: &BTreeSet<String>,
+) -> Result<()> {
+    if report.region != region {
+        return Err(anyhow::anyhow!(
+            "it holds an evaluation on {:?} specs, where this file holds the {:?} one",
+            report.region,
+            region
+        ));
+    }
+    let named: BTreeSet<&str> = report.tasks.iter().map(|t| t.task.as_str()).collect();
+    let foreign = named.iter().find(|t| !tasks.contains(**t));
+    if let Some(task) = foreign {
+        return Err(anyhow::anyhow!(
+            "its task `{task}` is not one of the {} curriculum's, so it is not this run's \
+             evaluation",
+            config.scenario
+        ));
+    }
+    if named.len() != report.tasks.len() || named.len() != tasks.len() {
+        return Err(anyhow::anyhow!(
+            "it evaluates {} tasks ({} distinct), not each of the {} curriculum's {} once",
+            report.tasks.len(),
+            named.len(),
+            config.scenario,
+            tasks.len()
+        ));
+    }
+    Ok(())
 }
 
 /// The `film_layers` row value of runs on their scenario's default FiLM layers.
@@ -898,6 +972,52 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("| naive | 0.60 ± 0.02** (n=3)"), "{md}");
+    }
+
+    fn eval_of(tasks: &[&str], region: EvalRegion) -> EvalReport {
+        EvalReport {
+            tasks: tasks
+                .iter()
+                .map(|task| siams_train::TaskEval {
+                    task: (*task).to_owned(),
+                    episodes: 2,
+                    success_rate: 0.5,
+                    mean_return: 0.0,
+                    mean_length: 0.0,
+                })
+                .collect(),
+            mean_success: 0.5,
+            region,
+            seeds: [1, 1],
+        }
+    }
+
+    #[test]
+    fn an_evaluation_counts_only_for_its_own_runs_kind_and_scenario() {
+        let nav1 = TrainConfig::default();
+        let tasks = curriculum_task_names(Scenario::Nav1).unwrap();
+        let all: Vec<&str> = tasks.iter().map(String::as_str).collect();
+        let check = |report: &EvalReport, region| {
+            check_eval_is_the_runs(report, &nav1, region, &tasks).map_err(|e| e.to_string())
+        };
+        assert!(check(&eval_of(&all, EvalRegion::Training), EvalRegion::Training).is_ok());
+        assert!(check(&eval_of(&all, EvalRegion::Holdout), EvalRegion::Holdout).is_ok());
+        // The held-out evaluation in eval.json.
+        let err = check(&eval_of(&all, EvalRegion::Holdout), EvalRegion::Training).unwrap_err();
+        assert!(err.contains("Holdout"), "{err}");
+        // Another scenario's.
+        let arm = curriculum_task_names(Scenario::Arm).unwrap();
+        let arm: Vec<&str> = arm.iter().map(String::as_str).collect();
+        let err = check(&eval_of(&arm, EvalRegion::Training), EvalRegion::Training).unwrap_err();
+        assert!(err.contains("not one of the nav1 curriculum's"), "{err}");
+        // A hand-made one with no task, one with a task missing, one with a task twice.
+        for tasks in [&all[..0], &all[1..], &[all.as_slice(), &all[..1]].concat()] {
+            let err = check(&eval_of(tasks, EvalRegion::Training), EvalRegion::Training);
+            assert!(
+                err.unwrap_err().contains("not each of the nav1"),
+                "{tasks:?}"
+            );
+        }
     }
 
     /// A nav1 run whose evaluations ran 50 episodes of each of two tasks, with these success

@@ -16,7 +16,7 @@ use siams_env::{ObsMode, TaskEnv};
 use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, TrainError, Trainer};
 
 use crate::device::DeviceArg;
-use crate::files::{write_atomic, write_json_atomic};
+use crate::files::{check_output_file, write_atomic, write_json_atomic};
 use crate::output::{bad_input, write_json_line};
 use crate::specs::{SpecArgs, read_specs};
 
@@ -373,6 +373,11 @@ pub fn eval(
     save_to: Option<&Path>,
     out: &mut dyn Write,
 ) -> Result<()> {
+    // Regression: `--out` at the checkpoint overwrote it; at a folder it failed after the
+    // whole evaluation had run.
+    if let Some(path) = save_to {
+        check_output_file(path, &[checkpoint])?;
+    }
     let mut trainer = load_policy(checkpoint, request.device)?;
     let report = evaluate(&mut trainer, request)?;
     if let Some(path) = save_to {

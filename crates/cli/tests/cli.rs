@@ -833,6 +833,26 @@ fn train_eval_and_table_run_end_to_end() {
         assert!(stderr(&output).contains(says), "{}", stderr(&output));
     }
 
+    // An evaluation of two tasks is not the run's Table 1 evaluation: skipped, with why.
+    let output = siams(&["table", "--runs", dir.join("runs").to_str().unwrap()]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("not each of the nav1 curriculum's 64 once"),
+        "{}",
+        stderr(&output)
+    );
+    // Every curriculum task once is.
+    let report = json(&[
+        "eval",
+        "--checkpoint",
+        path,
+        "--episodes",
+        "1",
+        "--out",
+        eval_out.to_str().unwrap(),
+    ]);
+    assert_eq!(report["tasks"].as_array().unwrap().len(), 64);
+
     // A folder with a run's files but no config is named, not silently skipped.
     let orphan = dir.join("runs").join("orphan");
     std::fs::create_dir_all(&orphan).unwrap();
@@ -1128,4 +1148,148 @@ fn a_gpu_device_without_the_gpu_feature_says_how_to_build_it() {
     }
     assert!(!out.join("checkpoint.bin").exists());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Regressions: `export-policy --out` and `eval --out` at the checkpoint they read overwrote
+/// it; `--out` on a symbolic link replaced the link, on a FIFO or device replaced the node
+/// with a file; `eval --out DIR` ran the whole evaluation, then failed. Each is now refused
+/// before any work, and the file there is untouched.
+#[test]
+fn out_never_writes_over_an_input_a_link_a_node_or_a_folder() {
+    let dir = std::env::temp_dir().join(format!("siams-out-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("tiny.json");
+    std::fs::write(&config, TINY_CONFIG).unwrap();
+    let run = dir.join("run");
+    let (config_path, run_path) = (config.display().to_string(), run.display().to_string());
+    json(&[
+        "train",
+        "--obs",
+        "state",
+        "--steps",
+        "64",
+        "--quiet",
+        "--config",
+        &config_path,
+        "--out",
+        &run_path,
+    ]);
+    let checkpoint = run.join("checkpoint.bin");
+    let ckpt = checkpoint.to_str().unwrap();
+    let original = std::fs::read(&checkpoint).unwrap();
+
+    let target = dir.join("target.json");
+    std::fs::write(&target, "kept").unwrap();
+    let link = dir.join("link.json");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let fifo = dir.join("fifo");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    // The checkpoint by another spelling is the same file.
+    let same = run.join(".").join("checkpoint.bin");
+    for (out, says) in [
+        (checkpoint.clone(), "is the file this command reads"),
+        (same, "is the file this command reads"),
+        (link.clone(), "is a symbolic link"),
+        (fifo.clone(), "is a device, FIFO or socket"),
+        (run.clone(), "is a folder"),
+        (dir.join("nowhere").join("eval.json"), "does not exist"),
+    ] {
+        let out = out.display().to_string();
+        for args in [
+            vec![
+                "eval",
+                "--checkpoint",
+                ckpt,
+                "--episodes",
+                "1",
+                "--out",
+                &out,
+            ],
+            vec![
+                "export-policy",
+                "--checkpoint",
+                ckpt,
+                "--episodes",
+                "1",
+                "--out",
+                &out,
+            ],
+        ] {
+            let output = bad_input(&args);
+            assert!(
+                stderr(&output).contains(says),
+                "{args:?}: {}",
+                stderr(&output)
+            );
+            assert!(stdout(&output).is_empty(), "no evaluation ran: {args:?}");
+        }
+    }
+    let render = bad_input(&["env", "render", "--out", link.to_str().unwrap()]);
+    assert!(
+        stderr(&render).contains("is a symbolic link"),
+        "{}",
+        stderr(&render)
+    );
+    let plot = bad_input(&[
+        "plot",
+        "--runs",
+        &run_path,
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&plot).contains("is not a folder"),
+        "{}",
+        stderr(&plot)
+    );
+    let embed = bad_input(&[
+        "embed",
+        "--checkpoint",
+        ckpt,
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&embed).contains("is not a folder"),
+        "{}",
+        stderr(&embed)
+    );
+
+    assert_eq!(std::fs::read(&checkpoint).unwrap(), original);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "kept");
+    assert!(
+        !std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_file()
+    );
+    // A regular file is replaced as before.
+    json(&[
+        "eval",
+        "--checkpoint",
+        ckpt,
+        "--episodes",
+        "1",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .contains("mean_success")
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

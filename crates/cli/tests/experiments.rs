@@ -200,13 +200,31 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
     assert!(String::from_utf8_lossy(&output.stderr).contains("another config"));
     std::fs::write(&grid, GRID).unwrap();
 
-    // The table: two rows (the methods), two seeds a cell, both spec regions.
+    // The table: two rows (the methods), two seeds a cell, both spec regions. Regression: a
+    // copy of a run folder counted as another seed; it is the same run, skipped with a word.
+    let copy = out.join(format!("{}.bak", names[0]));
+    std::fs::create_dir_all(&copy).unwrap();
+    for entry in std::fs::read_dir(out.join(names[0])).unwrap().flatten() {
+        if entry.path().is_file() {
+            std::fs::copy(entry.path(), copy.join(entry.file_name())).unwrap();
+        }
+    }
+    let output = siams(&["table", "--runs", path(&out), "--json"]);
+    assert!(
+        String::from_utf8_lossy(&output.stderr).contains("the same run as"),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    std::fs::remove_dir_all(&copy).unwrap();
     let table = lines(&["table", "--runs", path(&out), "--json"]);
     let table = &table[0];
     assert_eq!(table["row_keys"], serde_json::json!(["method"]));
     assert_eq!(table["rows"].as_array().unwrap().len(), 2);
     assert_eq!(table["rows"][0]["keys"]["method"], "siams");
     assert_eq!(table["rows"][1]["cells"]["nav1"]["holdout"]["n"], 2);
+    let with_copy: Value =
+        serde_json::from_str(String::from_utf8_lossy(&output.stdout).trim()).unwrap();
+    assert_eq!(with_copy["rows"], table["rows"], "the copy changed nothing");
     let markdown = siams(&["table", "--runs", path(&out)]);
     let markdown = String::from_utf8_lossy(&markdown.stdout);
     assert!(
