@@ -164,7 +164,7 @@ export function startTraining() {
     drawHeatmap($('train-heatmap'), heatmap);
     const sample = heatmap.tasks_per_level;
     $('train-heat-sample').textContent = [
-      sample ? `Each test runs a fresh sample of ${sample} tasks per level (the paper tests all; siams samples here to keep tests short).` : '',
+      sample ? `Each test runs a fresh sample of ${sample} tasks per level it covers, drawn from all of their tasks alike (the paper tests all; siams samples here to keep tests short).` : '',
       heatmapNote($('train-heatmap'), heatmap),
     ].filter(Boolean).join(' ');
   }

@@ -147,11 +147,32 @@ pub struct TestConfig {
     pub greedy: bool,
     /// At most this many test episodes run side by side in one batched forward (64).
     pub parallel: usize,
-    /// Test at most this many tasks per level, a sample drawn afresh at each test from the
-    /// run's test stream; unset is the scenario's default (every task for nav1 and the arm, 24
-    /// for nav2, whose 1,956 tasks would make a literal level-6 test about 39,000 episodes).
-    /// The paper tests every task: this is the project's deviation for nav2.
+    /// Sample the tested tasks, `tasks_per_level` for every level the test covers, drawn
+    /// afresh at each test from the run's test stream as [`TestConfig::sampling`] says; unset
+    /// is the scenario's default (every task for nav1 and the arm, 24 for nav2, whose 1,956
+    /// tasks would make a literal level-6 test about 39,000 episodes). The paper tests every
+    /// task: this is the project's deviation for nav2.
     pub tasks_per_level: Option<usize>,
+    /// How a sampled test draws its tasks: `pooled` (the default) or `per_level` (what runs
+    /// made before issue 26 did). See [`TestSampling`].
+    pub sampling: TestSampling,
+}
+
+/// How a curriculum test that samples its tasks ([`TestConfig::tasks_per_level`]) draws them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestSampling {
+    /// `tasks_per_level × levels` distinct tasks drawn uniformly from all the tasks at or
+    /// below the level: every task is as likely to be tested, so the mean success over the
+    /// sample is an unbiased estimate of the paper's mean over all of them, the level rule's
+    /// threshold means what the paper's does.
+    #[default]
+    Pooled,
+    /// `tasks_per_level` distinct tasks from each level: every level weighs alike in the mean
+    /// (nav2 with 24: levels 1–2, 1.8 % of the tasks, weigh 24 %; levels 5–6, 74 %, weigh
+    /// 38 %), which makes the 0.9 threshold easier to pass than the paper's mean. The runs of
+    /// issues before 26 sampled so.
+    PerLevel,
 }
 
 impl Default for TestConfig {
@@ -164,6 +185,7 @@ impl Default for TestConfig {
             greedy: false,
             parallel: 64,
             tasks_per_level: None,
+            sampling: TestSampling::Pooled,
         }
     }
 }

@@ -43,8 +43,10 @@
 //!   Each test draws fresh episodes (starts and specs from a stream of its own, by test
 //!   index), so promotion is never judged again and again on the same 20 starts and specs.
 //!   Specs come from outside the held-out region ([`TrainConfig::holdout`]).
-//! - **Tests of nav2** run a fresh sample of 24 tasks per level ([`TestConfig::tasks_per_level`])
-//!   instead of all 1,956 tasks: the project's deviation from the paper, for time.
+//! - **Tests of nav2** run a fresh sample of 24 tasks per tested level, drawn uniformly from
+//!   all the tested levels' tasks ([`TestConfig::tasks_per_level`], [`TestSampling`]),
+//!   instead of all 1,956 tasks: the project's deviation from the paper, for time; the
+//!   sample's mean estimates the paper's mean over all of them without bias.
 //! - **Anti-curriculum** tasks are drawn among the tasks at or above the level by the
 //!   trainer, one episode ahead (the environment's own sampler only draws at or below).
 //!
@@ -83,6 +85,7 @@ pub mod loss;
 pub mod policy;
 mod rollout;
 pub mod shards;
+mod test_sample;
 mod trainer;
 
 pub use agent::Agent;
@@ -94,7 +97,7 @@ pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
 pub use config::{
     CONTINUOUS_ENTROPY_COEF, CurriculumKind, DISCRETE_ENTROPY_COEF, MAX_BATCH, MAX_ENVS,
     MAX_EPISODES_PER_TASK, MAX_EPOCHS, MAX_EVAL_EPISODES, MAX_PARALLEL, MAX_ROLLOUT_STEPS,
-    MAX_TASKS_PER_LEVEL, MAX_THREADS, PpoConfig, TestConfig, TrainConfig,
+    MAX_TASKS_PER_LEVEL, MAX_THREADS, PpoConfig, TestConfig, TestSampling, TrainConfig,
     default_test_tasks_per_level,
 };
 pub use container::checksum as fnv1a64;

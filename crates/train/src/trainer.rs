@@ -43,6 +43,7 @@ use crate::gae::{explained_variance, gae};
 use crate::loss::ppo_loss;
 use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
 use crate::shards::{self, LossRows, ShardGradient, ShardPool, ShardSamples};
+use crate::test_sample::{test_size, test_tasks};
 use crate::{CurriculumKind, MAX_EVAL_EPISODES, TrainConfig, TrainError};
 
 /// XORed into the run's seed for the curriculum tests' episode seeds and action noise, so
@@ -809,25 +810,27 @@ impl Trainer {
         let mut rng = ChaCha8Rng::seed_from_u64(episode_seed(base, RNG_STREAM, 0));
         let mut tested: Vec<(String, usize)> = Vec::new();
         let mut jobs: Vec<EpisodeJob> = Vec::new();
-        let mut global = 0u64;
-        let sample = self.config.test_tasks_per_level();
-        for (i, level_tasks) in self.tasks.iter().enumerate() {
-            let level = i + 1;
-            if self.curriculum.active_levels().contains(&level) {
-                for t in sample_tasks(level_tasks.len(), sample, &mut rng) {
-                    let task = &level_tasks[t];
-                    tested.push((task.clone(), level));
-                    let index = global + t as u64;
-                    for k in 0..per_task {
-                        jobs.push(EpisodeJob {
-                            task: task.clone(),
-                            seed: episode_seed(base, index, k as u64),
-                            spec_seed: episode_seed(base ^ SPEC_STREAM, index, k as u64),
-                        });
-                    }
-                }
+        let sizes: Vec<usize> = self.tasks.iter().map(Vec::len).collect();
+        let active = self.curriculum.active_levels();
+        let chosen = test_tasks(
+            &sizes,
+            (*active.start(), *active.end()),
+            self.config.test_tasks_per_level(),
+            self.config.test.sampling,
+            &mut rng,
+        );
+        for (level, t) in chosen {
+            let task = &self.tasks[level - 1][t];
+            tested.push((task.clone(), level));
+            // Each task's episodes are seeded by its place among all the curriculum's tasks.
+            let index = (sizes[..level - 1].iter().sum::<usize>() + t) as u64;
+            for k in 0..per_task {
+                jobs.push(EpisodeJob {
+                    task: task.clone(),
+                    seed: episode_seed(base, index, k as u64),
+                    spec_seed: episode_seed(base ^ SPEC_STREAM, index, k as u64),
+                });
             }
-            global += level_tasks.len() as u64;
         }
         let model = self.model.valid();
         let outcomes = self
@@ -910,11 +913,13 @@ impl Trainer {
 /// The largest curriculum test (every level active) runs at most [`MAX_EVAL_EPISODES`]
 /// episodes.
 fn check_test_size(config: &TrainConfig, tasks: &[Vec<String>]) -> Result<(), TrainError> {
-    let sample = config.test_tasks_per_level();
-    let tested: usize = tasks
-        .iter()
-        .map(|level| sample.map_or(level.len(), |n| n.min(level.len())))
-        .sum();
+    let sizes: Vec<usize> = tasks.iter().map(Vec::len).collect();
+    let tested = test_size(
+        &sizes,
+        (1, sizes.len()),
+        config.test_tasks_per_level(),
+        config.test.sampling,
+    );
     if tested.saturating_mul(config.test.episodes_per_task) > MAX_EVAL_EPISODES {
         return Err(TrainError::config(
             "test.episodes_per_task",
@@ -954,23 +959,6 @@ fn build_envs(
     let mut envs = VecEnv::new(envs, env_seed)?;
     envs.set_threads(config.threads);
     Ok(envs)
-}
-
-/// The indices of the tasks a test runs among `count`: all of them, or (with `limit` below
-/// `count`) `limit` distinct ones drawn uniformly from `rng`, in ascending order.
-fn sample_tasks(count: usize, limit: Option<usize>, rng: &mut ChaCha8Rng) -> Vec<usize> {
-    let mut all: Vec<usize> = (0..count).collect();
-    let Some(limit) = limit.filter(|&l| l < count) else {
-        return all;
-    };
-    // A partial Fisher–Yates: the first `limit` places get a uniform sample.
-    for i in 0..limit {
-        let j = rng.random_range(i..count);
-        all.swap(i, j);
-    }
-    all.truncate(limit);
-    all.sort_unstable();
-    all
 }
 
 /// Fisher–Yates with the trainer's RNG.

@@ -90,9 +90,9 @@ pub struct Heatmap {
     pub tasks: Vec<HeatTask>,
     /// The columns, oldest first.
     pub tests: Vec<HeatTest>,
-    /// How many tasks per level each test samples (`null`: all of them, as the paper). The
-    /// project samples nav2's tests (see `TestConfig::tasks_per_level`), so most of its cells
-    /// stay blank.
+    /// How many tasks per level each test samples (`null`: all of them, as the paper), drawn
+    /// from all the tested levels' tasks alike. The project samples nav2's tests (see
+    /// `TestConfig::tasks_per_level` and `TestSampling`), so most of its cells stay blank.
     pub tasks_per_level: Option<usize>,
 }
 
