@@ -33,14 +33,17 @@ copy_run() { # FROM TO
     if [ -f "$1/$f" ]; then cp -p "$1/$f" "$2/$f"; fi
   done
 }
+copy_sweep() { # FROM TO: the grid and every run folder
+  mkdir -p "$2"
+  if [ -f "$1/grid.toml" ]; then cp -p "$1/grid.toml" "$2/grid.toml"; fi
+  for run in "$1"/*/; do
+    run="${run%/}"
+    copy_run "$run" "$2/$(basename "$run")"
+  done
+}
 if [ "$verb" = park ]; then
   [ -d "$live" ] || { echo "park.sh: $live does not exist" >&2; exit 2; }
-  mkdir -p "$parked"
-  if [ -f "$live/grid.toml" ]; then cp -p "$live/grid.toml" "$parked/grid.toml"; fi
-  for run in "$live"/*/; do
-    run="${run%/}"
-    copy_run "$run" "$parked/$(basename "$run")"
-  done
+  copy_sweep "$live" "$parked"
   echo "parked $live in $parked"
 else
   [ -d "$parked" ] || { echo "park.sh: $parked does not exist" >&2; exit 2; }
@@ -48,11 +51,6 @@ else
     echo "park.sh: $live exists; move it away first (nothing was copied)" >&2
     exit 2
   fi
-  mkdir -p "$live"
-  if [ -f "$parked/grid.toml" ]; then cp -p "$parked/grid.toml" "$live/grid.toml"; fi
-  for run in "$parked"/*/; do
-    run="${run%/}"
-    copy_run "$run" "$live/$(basename "$run")"
-  done
+  copy_sweep "$parked" "$live"
   echo "unparked $parked into $live"
 fi

@@ -404,6 +404,13 @@ fn one_run_grid(dir: &TempDir) -> (PathBuf, PathBuf) {
     (grid, dir.0.join("runs"))
 }
 
+/// Rewrites the grid file at `grid` with `from` replaced by `to`.
+fn edit_grid(grid: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(grid).unwrap();
+    assert!(text.contains(from), "the grid has no `{from}`");
+    std::fs::write(grid, text.replace(from, to)).unwrap();
+}
+
 /// Every file under `dir` (relative path → bytes), lock files aside.
 fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     let mut files = std::collections::BTreeMap::new();
@@ -445,13 +452,7 @@ fn a_grid_whose_cells_would_share_a_folder_is_refused_before_anything_runs() {
         1
     );
     let before = snapshot(&out);
-    std::fs::write(
-        &grid,
-        std::fs::read_to_string(&grid)
-            .unwrap()
-            .replace("seed = [1]", "seed = [1, 1]"),
-    )
-    .unwrap();
+    edit_grid(&grid, "seed = [1]", "seed = [1, 1]");
     for dry in [true, false] {
         let mut args = vec!["sweep", path(&grid), "--out", path(&out), "--quiet"];
         if dry {
@@ -472,13 +473,7 @@ fn a_grid_whose_cells_would_share_a_folder_is_refused_before_anything_runs() {
 fn a_grid_whose_evaluations_would_fail_is_refused_when_planned() {
     let dir = TempDir::fresh("badeval");
     let (grid, out) = one_run_grid(&dir);
-    std::fs::write(
-        &grid,
-        std::fs::read_to_string(&grid)
-            .unwrap()
-            .replace("episodes = 2", "episodes = 1000000"),
-    )
-    .unwrap();
+    edit_grid(&grid, "episodes = 2", "episodes = 1000000");
     let message = refused(&["sweep", path(&grid), "--out", path(&out), "--dry-run"]);
     assert!(message.contains("eval.episodes"), "{message}");
     assert!(!out.exists(), "nothing was written");
@@ -573,8 +568,7 @@ fn a_finished_run_without_its_checkpoint_is_kept_when_the_budget_changes() {
     let run = out.join("method-siams_seed-1");
     std::fs::remove_file(run.join("checkpoint.bin")).unwrap();
     let before = snapshot(&out);
-    let text = std::fs::read_to_string(&grid).unwrap();
-    std::fs::write(&grid, text.replace("total_steps = 128", "total_steps = 64")).unwrap();
+    edit_grid(&grid, "total_steps = 128", "total_steps = 64");
     let message = refused(&["sweep", path(&grid), "--out", path(&out), "--quiet"]);
     assert!(
         message.contains("evaluated at 128 steps and no checkpoint"),
