@@ -819,11 +819,19 @@ impl Trainer {
             self.config.test.sampling,
             &mut rng,
         );
+        // Each task's episodes are seeded by its place among all the curriculum's tasks.
+        let first_of_level: Vec<usize> = sizes
+            .iter()
+            .scan(0, |before, &n| {
+                let first = *before;
+                *before += n;
+                Some(first)
+            })
+            .collect();
         for (level, t) in chosen {
             let task = &self.tasks[level - 1][t];
             tested.push((task.clone(), level));
-            // Each task's episodes are seeded by its place among all the curriculum's tasks.
-            let index = (sizes[..level - 1].iter().sum::<usize>() + t) as u64;
+            let index = (first_of_level[level - 1] + t) as u64;
             for k in 0..per_task {
                 jobs.push(EpisodeJob {
                     task: task.clone(),
