@@ -19,7 +19,8 @@
 //!
 //! Results go to stdout; errors go to stderr as `error: …`. The exit status is 0 on success,
 //! 2 for input that cannot be used (a formula that does not parse, a malformed trace, an
-//! automaton over its limits, bad command-line arguments) and 1 for any other failure.
+//! automaton over its limits, bad command-line arguments), 75 for a `train` or `sweep` that
+//! stopped on SIGTERM or Ctrl-C where it resumes from, and 1 for any other failure.
 
 mod bench;
 mod device;
@@ -30,6 +31,7 @@ mod files;
 mod ltl;
 mod output;
 mod plot;
+mod signals;
 mod specs;
 mod sweep;
 mod table;
@@ -48,7 +50,7 @@ use siams_ltl::automaton::AutomatonLimits;
 use siams_ltl::sample::Sampler;
 
 use crate::device::DeviceArg;
-use crate::output::{BadInput, EXIT_BAD_INPUT, EXIT_FAILURE};
+use crate::output::{BadInput, EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, Interrupted};
 
 /// mimalloc reuses freed memory, so the CPU backend's large per-step tensors do not fault
 /// their pages in again on every allocation (see Cargo.toml).
@@ -212,21 +214,66 @@ struct ExportPolicyArgs {
 
 /// The arguments of `siams sweep`.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 struct SweepArgs {
-    /// The grid file (TOML: [base] config fields, [grid] field = [values], [eval] episodes).
-    grid: PathBuf,
+    /// `siams sweep status DIR`: where each cell stands.
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    /// The grid file (TOML: [base] config fields, [grid] field = [values], [eval] episodes,
+    /// [slurm] a cluster task's resources).
+    #[arg(required = true)]
+    grid: Option<PathBuf>,
     /// The sweep's folder: one run folder per combination.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
     /// Runs at a time (each single-threaded unless the grid's base sets `threads`).
     #[arg(long, default_value_t = 1)]
     jobs: usize,
-    /// Print the runs and where each stands, without running anything.
+    /// Print the runs and where each stands, without running anything (with --slurm: write
+    /// the job script, submit nothing).
     #[arg(long)]
     dry_run: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Runs whose grid sets no fresh_episodes_every get their test period, so a run stopped
+    /// and resumed is the run that never stopped (--slurm implies it).
+    #[arg(long)]
+    resumable: bool,
+    /// Run only this cell (0-based, in the order --dry-run lists): what a Slurm array task
+    /// runs.
+    #[arg(long)]
+    cell: Option<usize>,
+    /// With --cell: refuse a grid whose text is not this one (`fnv1a64:…`, recorded at
+    /// submission).
+    #[arg(long, requires = "cell")]
+    grid_hash: Option<String>,
+    /// Submit the grid to Slurm as a job array (one task per unfinished cell) instead of
+    /// running it here; resources from the grid's [slurm] table and the --slurm-* flags.
+    #[arg(long, conflicts_with_all = ["cell", "jobs"])]
+    slurm: bool,
+    /// A Slurm task's resources (over the grid's [slurm] table).
+    #[command(flatten)]
+    slurm_settings: sweep::SlurmSettings,
+    /// Where the runs train and are evaluated: cpu, or with the `gpu` feature wgpu, vulkan or
+    /// lavapipe.
+    #[arg(long, value_enum, default_value_t = DeviceArg::Cpu)]
+    device: DeviceArg,
+}
+
+/// What `siams sweep` does besides running a grid.
+#[derive(Debug, Subcommand)]
+enum SweepAction {
+    /// Where each cell of a sweep stands: done (its success), training (steps, level),
+    /// waiting, failed (its log's last lines); with Slurm's view where a submission is
+    /// recorded.
+    Status {
+        /// The sweep's folder (its --out).
+        dir: PathBuf,
+        /// One JSON object per cell instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// The arguments of `siams plot`.
@@ -551,16 +598,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
             },
             out,
         ),
-        Command::Sweep(args) => sweep::sweep(
-            &sweep::SweepRequest {
-                grid: args.grid,
-                out: args.out,
-                jobs: args.jobs,
-                progress: !args.quiet,
-                dry_run: args.dry_run,
-            },
-            out,
-        ),
+        Command::Sweep(args) => run_sweep(args, out),
         Command::Eval(args) => train::eval(
             &args.checkpoint,
             &train::EvalRequest {
@@ -707,6 +745,31 @@ fn run_train(args: TrainArgs, out: &mut dyn Write) -> Result<()> {
     train::train(&request, out)
 }
 
+fn run_sweep(args: SweepArgs, out: &mut dyn Write) -> Result<()> {
+    if let Some(SweepAction::Status { dir, json }) = args.action {
+        return sweep::sweep_status(&dir, json, out);
+    }
+    // clap requires both without a subcommand.
+    let (Some(grid), Some(out_dir)) = (args.grid, args.out) else {
+        return Err(output::bad_input("siams sweep needs a grid file and --out"));
+    };
+    sweep::sweep(
+        &sweep::SweepRequest {
+            grid,
+            out: out_dir,
+            jobs: args.jobs,
+            progress: !args.quiet,
+            dry_run: args.dry_run,
+            resumable: args.resumable,
+            cell: args.cell,
+            grid_hash: args.grid_hash,
+            device: args.device,
+            slurm: args.slurm.then_some(args.slurm_settings),
+        },
+        out,
+    )
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let stdout = io::stdout();
@@ -727,7 +790,9 @@ fn main() -> ExitCode {
                 "error: {}",
                 output::printable(&format!("{err:#}"))
             );
-            if err.chain().any(|e| e.is::<BadInput>()) {
+            if err.chain().any(|e| e.is::<Interrupted>()) {
+                ExitCode::from(EXIT_INTERRUPTED)
+            } else if err.chain().any(|e| e.is::<BadInput>()) {
                 ExitCode::from(EXIT_BAD_INPUT)
             } else {
                 ExitCode::from(EXIT_FAILURE)

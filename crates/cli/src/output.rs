@@ -1,5 +1,5 @@
 //! Output helpers shared by the subcommands: JSON lines on stdout, input errors that exit with
-//! status 2, and a caret line under the offending part of what the user typed.
+//! status 2, stops on request that exit with 75, and a caret line under the offending part of what the user typed.
 
 use std::fmt;
 use std::io::{self, Write};
@@ -26,6 +26,24 @@ impl fmt::Display for BadInput {
 }
 
 impl std::error::Error for BadInput {}
+
+/// The exit status of a command that stopped on request (SIGTERM, or a first Ctrl-C) where it
+/// can go on from: `siams train --resume` (or the same `siams sweep` again) continues it.
+/// EX_TEMPFAIL of sysexits.h ("try again later"); a Slurm array task requeues itself on it.
+pub const EXIT_INTERRUPTED: u8 = 75;
+
+/// A command stopped on request, its work saved: `main` prints the message and exits with
+/// [`EXIT_INTERRUPTED`].
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 /// Wraps `message` as a [`BadInput`] error.
 pub fn bad_input(message: impl Into<String>) -> anyhow::Error {

@@ -17,7 +17,8 @@ use siams_train::{EvalConfig, EvalRegion, EvalReport, TrainConfig, TrainError, T
 
 use crate::device::DeviceArg;
 use crate::files::{check_output_file, write_atomic, write_json_atomic};
-use crate::output::{bad_input, write_json_line};
+use crate::output::{Interrupted, bad_input, write_json_line};
+use crate::signals::StopRequests;
 use crate::specs::{SpecArgs, read_specs};
 
 /// The checkpoint file of a run folder.
@@ -52,7 +53,10 @@ pub struct TrainRequest {
 }
 
 /// Trains until the config's step budget, checkpointing as it goes; prints one JSON line at the
-/// end: `{"out", "updates", "env_steps", "level", "test_success", "seconds"}`.
+/// end: `{"out", "updates", "env_steps", "level", "test_success", "seconds"}`. Asked to stop
+/// (SIGTERM, Ctrl-C: see [`crate::signals`]) it checkpoints at the next fresh-episode point
+/// (or, where the config has none, after the current update), says so in a JSON line and ends
+/// with [`Interrupted`].
 pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     let checkpoint = request.out.join(CHECKPOINT_FILE);
     // Held until the run ends (the OS releases it if the process dies).
@@ -144,18 +148,45 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(trainer.config().threads)
         .build()?;
+    let stops = StopRequests::install();
+    let mut told_of_stop = false;
     while !trainer.done() {
         let m = pool.install(|| trainer.step_blocking())?;
         serde_json::to_writer(&mut metrics, &m)?;
         metrics.write_all(b"\n")?;
         // Where episodes start afresh, a checkpoint resumes into the run that never stopped.
-        let due = if trainer.config().fresh_episodes_every > 0 {
-            trainer.at_fresh_episode_point()
+        let exact = trainer.config().fresh_episodes_every > 0;
+        let at_exact_point = trainer.at_fresh_episode_point();
+        let due = if exact {
+            at_exact_point
         } else {
             m.update.is_multiple_of(every)
         };
         if due {
             save(&trainer, &checkpoint)?;
+        }
+        if stops.requested() && !trainer.done() {
+            if !exact || at_exact_point {
+                metrics.flush()?;
+                if !due {
+                    save(&trainer, &checkpoint)?;
+                }
+                bar.abandon();
+                return Err(stopped(request, &trainer, exact, out));
+            }
+            if !told_of_stop {
+                told_of_stop = true;
+                let every = trainer.config().fresh_episodes_every;
+                let next = trainer.updates().div_ceil(every) * every;
+                bar.suspend(|| {
+                    eprintln!(
+                        "siams train: asked to stop: going on to update {next} ({} more), \
+                         where a resume is the run that never stopped; Ctrl-C again stops at \
+                         once, to resume from the last checkpoint",
+                        next - trainer.updates()
+                    )
+                });
+            }
         }
         bar.set_position(m.env_steps.min(total));
         bar.set_message(format!(
@@ -180,6 +211,45 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
             "seconds": started.elapsed().as_secs_f64(),
         }),
     )
+}
+
+/// What a run stopped on request says: one JSON line on `out` (`{"out", "updates",
+/// "env_steps", "level", "interrupted": true, "exact"}`) and the [`Interrupted`] error that
+/// ends the process with its own status. `exact`: the checkpoint is at a fresh-episode point,
+/// so the resumed run is the run that never stopped; else its episodes start afresh there.
+fn stopped(
+    request: &TrainRequest,
+    trainer: &Trainer,
+    exact: bool,
+    out: &mut dyn Write,
+) -> anyhow::Error {
+    let line = write_json_line(
+        out,
+        &serde_json::json!({
+            "out": request.out.display().to_string(),
+            "updates": trainer.updates(),
+            "env_steps": trainer.env_steps(),
+            "level": trainer.level(),
+            "interrupted": true,
+            "exact": exact,
+        }),
+    );
+    if let Err(e) = line {
+        return e;
+    }
+    let how = if exact {
+        "at a fresh-episode point: resumed, it is the run that never stopped"
+    } else {
+        "after the current update; the config sets no fresh_episodes_every, so a resume starts \
+         new episodes here and differs from a run that never stopped"
+    };
+    anyhow::Error::new(Interrupted(format!(
+        "stopped on request at update {} ({} env steps), checkpoint written {how}; `siams \
+         train --resume --out {}` goes on",
+        trainer.updates(),
+        trainer.env_steps(),
+        request.out.display()
+    )))
 }
 
 /// The config in `path`, or `None` when there is no such file.
@@ -266,14 +336,6 @@ pub(crate) fn try_lock(folder: &Path, name: &str) -> Result<Option<fs::File>> {
             Err(anyhow::Error::new(e).context(format!("locking {}", folder.join(name).display())))
         }
     }
-}
-
-/// Takes the lock of `folder/name` like [`try_lock`], waiting while another process holds it.
-pub(crate) fn wait_for_lock(folder: &Path, name: &str) -> Result<fs::File> {
-    let file = open_lock(folder, name)?;
-    file.lock()
-        .with_context(|| format!("locking {}", folder.join(name).display()))?;
-    Ok(file)
 }
 
 fn open_lock(folder: &Path, name: &str) -> Result<fs::File> {

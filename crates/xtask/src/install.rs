@@ -33,12 +33,13 @@ pub fn page_tools(shell: &Shell) -> Result<()> {
     trunk(shell)
 }
 
-/// Installs what `cargo xtask test` needs on top of [`page_tools`]: rustfmt, clippy, chromium
-/// and playwright-core.
+/// Installs what `cargo xtask test` needs on top of [`page_tools`]: rustfmt, clippy, chromium,
+/// playwright-core, and Slurm with munge for the cluster test.
 pub fn test_tools(shell: &Shell) -> Result<()> {
     rust_components(shell)?;
     page_tools(shell)?;
     chromium(shell)?;
+    slurm(shell)?;
     playwright(shell)
 }
 
@@ -140,27 +141,69 @@ fn cargo_install(
 
 /// Installs Debian's chromium (and its driver) with apt-get when [`CHROMIUM`] is missing.
 fn chromium(shell: &Shell) -> Result<()> {
-    if Path::new(CHROMIUM).exists() {
+    apt_packages(
+        shell,
+        "chromium",
+        &[CHROMIUM],
+        &["chromium", "chromium-driver"],
+        true,
+    )
+}
+
+/// The programs of a one-node Slurm cluster that the Slurm test starts (issue 28).
+pub const SLURM_PROGRAMS: [&str; 6] = [
+    "/usr/sbin/munged",
+    "/usr/sbin/slurmctld",
+    "/usr/sbin/slurmd",
+    "/usr/bin/sbatch",
+    "/usr/bin/squeue",
+    "/usr/bin/scontrol",
+];
+
+/// Installs Debian's Slurm daemons, its client commands and munge when one of
+/// [`SLURM_PROGRAMS`] is missing (no service is started: the test runs its own).
+fn slurm(shell: &Shell) -> Result<()> {
+    apt_packages(
+        shell,
+        "Slurm",
+        &SLURM_PROGRAMS,
+        &["slurmctld", "slurmd", "slurm-client", "munge"],
+        false,
+    )
+}
+
+/// `apt-get update && apt-get install -y PACKAGES` (with `--no-install-recommends` unless
+/// `recommends`) when one of `files` is missing, then checks that all are there.
+fn apt_packages(
+    shell: &Shell,
+    what: &str,
+    files: &[&str],
+    packages: &[&str],
+    recommends: bool,
+) -> Result<()> {
+    if files.iter().all(|f| Path::new(f).exists()) {
         return Ok(());
     }
+    let mut install = vec!["install", "-y"];
+    if !recommends {
+        install.push("--no-install-recommends");
+    }
+    install.extend(packages.iter().copied());
     announce(
-        "chromium",
-        "apt-get update && apt-get install -y chromium chromium-driver",
+        what,
+        &format!("apt-get update && apt-get {}", install.join(" ")),
     );
-    for args in [
-        &["update"][..],
-        &["install", "-y", "chromium", "chromium-driver"][..],
-    ] {
+    for args in [&["update"][..], &install[..]] {
         shell
             .run(
                 shell
                     .cmd("apt-get", args)
                     .env("DEBIAN_FRONTEND", "noninteractive"),
             )
-            .context("installing chromium (apt-get needs root)")?;
+            .with_context(|| format!("installing {what} (apt-get needs root)"))?;
     }
-    if !Path::new(CHROMIUM).exists() {
-        bail!("apt-get installed chromium, but {CHROMIUM} is still missing");
+    if let Some(missing) = files.iter().find(|f| !Path::new(f).exists()) {
+        bail!("apt-get installed {what}, but {missing} is still missing");
     }
     Ok(())
 }

@@ -36,6 +36,12 @@
 //! goes on to its evaluations); any other change of a started run's config is refused.
 //! Each run is single-threaded unless the base config sets `threads`.
 
+mod slurm;
+mod status;
+
+pub use slurm::SlurmSettings;
+pub use status::sweep_status;
+
 use std::fs;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
@@ -49,11 +55,13 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 use siams_train::{EvalConfig, EvalRegion, TrainConfig};
 
+use crate::device::DeviceArg;
 use crate::files::{remove_temporaries, write_atomic, write_json_atomic};
-use crate::output::{bad_input, write_json_line};
+use crate::output::{EXIT_INTERRUPTED, Interrupted, bad_input, write_json_line};
+use crate::signals::{StopRequests, send_stop};
 use crate::train::{
     CHECKPOINT_FILE, CONFIG_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, LOCK_FILE, METRICS_FILE,
-    config_differences, progress_bar, read_config, try_lock, wait_for_lock,
+    config_differences, progress_bar, read_config, try_lock,
 };
 
 /// The config a sweep run was started with.
@@ -66,6 +74,9 @@ pub const TRAIN_LOG_FILE: &str = "train.log";
 pub const GRID_COPY_FILE: &str = "grid.toml";
 /// The lock a sweep holds on its `--out` folder while it runs.
 pub const SWEEP_LOCK_FILE: &str = ".sweep.lock";
+/// The lock a sweep (or an array task) holds on a run folder while it trains and evaluates
+/// the run, from the first look at its files to the last evaluation.
+pub const CELL_LOCK_FILE: &str = ".cell.lock";
 /// The folder of a run folder where a fresh start moves what an earlier start left behind
 /// before its first checkpoint (`stale-1`, `stale-2`, …): a sweep removes no file it did not
 /// write.
@@ -122,18 +133,39 @@ pub struct PlannedRun {
     pub config: TrainConfig,
 }
 
+/// A grid file, planned.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    /// Its runs, in cell order (a Slurm array task's index is its run's place here).
+    pub runs: Vec<PlannedRun>,
+    /// How each finished run is evaluated.
+    pub eval: EvalSettings,
+    /// How a cluster runs its cells (`[slurm]`; `siams sweep --slurm` reads it).
+    pub slurm: SlurmSettings,
+}
+
 /// Reads a grid file and plans its runs: every combination of the grid's values over the
-/// base, each checked as a TrainConfig (an error names the run and the field).
-pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
+/// base, each checked as a TrainConfig (an error names the run and the field). `resumable`:
+/// a run whose grid sets no `fresh_episodes_every` gets its curriculum test period
+/// (`test.every_updates`), so a run stopped and resumed is the run that never stopped (what
+/// `--resumable` and `--slurm` ask for).
+pub fn plan(text: &str, resumable: bool) -> Result<Grid> {
     let file: toml::Table =
         toml::from_str(text).map_err(|e| bad_input(format!("the grid: {e}")))?;
     for key in file.keys() {
-        if !["base", "grid", "eval"].contains(&key.as_str()) {
+        if !["base", "grid", "eval", "slurm"].contains(&key.as_str()) {
             return Err(bad_input(format!(
-                "the grid: unknown section [{key}] (expected [base], [grid], [eval])"
+                "the grid: unknown section [{key}] (expected [base], [grid], [eval], [slurm])"
             )));
         }
     }
+    let slurm: SlurmSettings = match file.get("slurm") {
+        Some(s) => s
+            .clone()
+            .try_into()
+            .map_err(|e| bad_input(format!("the grid: [slurm]: {e}")))?,
+        None => SlurmSettings::default(),
+    };
     let base: serde_json::Map<String, Value> = match file.get("base") {
         Some(b) => serde_json::to_value(b)
             .ok()
@@ -152,6 +184,8 @@ pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
         return Err(bad_input("the grid: eval.episodes must be at least 1"));
     }
     let axes = grid_axes(&file)?;
+    let sets_fresh_episodes = base.contains_key(FRESH_EPISODES_FIELD)
+        || axes.iter().any(|(key, _)| key == FRESH_EPISODES_FIELD);
     let count = axes
         .iter()
         .try_fold(1usize, |n, (_, values)| n.checked_mul(values.len()))
@@ -182,8 +216,11 @@ pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
         } else {
             parts.join("_")
         };
-        let config: TrainConfig = siams_train::json::from_value(config)
+        let mut config: TrainConfig = siams_train::json::from_value(config)
             .map_err(|e| bad_input(format!("the grid's run {name}: {e}")))?;
+        if resumable && !sets_fresh_episodes {
+            config.fresh_episodes_every = config.test.every_updates;
+        }
         config
             .validate()
             .map_err(|e| bad_input(format!("the grid's run {name}: {e}")))?;
@@ -210,8 +247,11 @@ pub fn plan(text: &str) -> Result<(Vec<PlannedRun>, EvalSettings)> {
             "the grid: its runs' step budgets add up to more than 2^64 steps",
         ));
     }
-    Ok((runs, eval))
+    Ok(Grid { runs, eval, slurm })
 }
+
+/// The config field that makes resumes exact.
+const FRESH_EPISODES_FIELD: &str = "fresh_episodes_every";
 
 /// The `[grid]` axes in file order (toml keeps it), each with its values as JSON.
 fn grid_axes(file: &toml::Table) -> Result<Vec<(String, Vec<Value>)>> {
@@ -384,23 +424,52 @@ pub struct SweepRequest {
     pub jobs: usize,
     /// Show a progress bar on stderr.
     pub progress: bool,
-    /// Only print the plan.
+    /// Only print the plan (with `slurm`: write the job script, submit nothing).
     pub dry_run: bool,
+    /// Give runs that set no `fresh_episodes_every` their test period (see [`plan`]).
+    pub resumable: bool,
+    /// Run only this cell (its index in the plan: a Slurm array task's), beside whatever runs
+    /// the others; no lock on `out` is taken, the run folder's own lock keeps a second task of
+    /// the same cell away.
+    pub cell: Option<usize>,
+    /// With `cell`: the grid's identity when it was submitted ([`grid_hash`]); a grid changed
+    /// since is refused.
+    pub grid_hash: Option<String>,
+    /// Where each run trains and is evaluated.
+    pub device: DeviceArg,
+    /// Submit the grid to Slurm as a job array instead of running it here.
+    pub slurm: Option<SlurmSettings>,
 }
 
-/// Plans the grid, then trains and evaluates every unfinished run, `jobs` at a time; prints
-/// one JSON line per run as it finishes (`{"run", "status", "seconds", "error"}`) and a summary
-/// (`{"runs", "finished", "skipped", "failed"}`). Fails when any run failed.
+/// Plans the grid, then trains and evaluates every unfinished run (or the one `cell`), `jobs`
+/// at a time; prints one JSON line per run as it ends (`{"run", "status", "seconds", "error"}`,
+/// status `finished`, `failed` or `interrupted`) and a summary (`{"runs", "finished",
+/// "skipped", "failed", "interrupted"}`). Fails when any run failed. Asked to stop (SIGTERM,
+/// Ctrl-C) it starts no further run, passes the request on to the running ones, which stop
+/// where they resume from, and ends with [`Interrupted`] once they have.
 pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     let text = fs::read_to_string(&request.grid)
         .map_err(|e| bad_input(format!("{}: {e}", request.grid.display())))?;
-    let (runs, eval) = plan(&text)?;
+    let resumable = request.resumable || request.slurm.is_some();
+    let grid = plan(&text, resumable)?;
     if request.jobs == 0 {
         return Err(bad_input("--jobs must be at least 1"));
     }
+    if let Some(flags) = &request.slurm {
+        return slurm::submit(request, &text, &grid, flags, out);
+    }
+    let runs = &grid.runs;
+    let selected: Vec<usize> = match request.cell {
+        Some(cell) => {
+            check_cell(request, &text, runs.len(), cell)?;
+            vec![cell]
+        }
+        None => (0..runs.len()).collect(),
+    };
     // Held until the sweep ends: a second sweep on the same folder is refused before it reads
-    // or touches anything. A dry run only reads.
-    let _lock = if request.dry_run {
+    // or touches anything. A dry run only reads; a cell's task shares the folder with the
+    // other cells' tasks.
+    let _lock = if request.dry_run || request.cell.is_some() {
         None
     } else {
         let lock = try_lock(&request.out, SWEEP_LOCK_FILE)?;
@@ -412,62 +481,91 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
             ))
         })?)
     };
-    let statuses: Vec<RunStatus> = runs
+    let statuses: Vec<RunStatus> = selected
         .iter()
-        .map(|r| status(&request.out.join(&r.name), &r.config))
+        .map(|&i| status(&request.out.join(&runs[i].name), &runs[i].config))
         .collect::<Result<_>>()?;
     if request.dry_run {
-        for (run, status) in runs.iter().zip(&statuses) {
+        for (&i, status) in selected.iter().zip(&statuses) {
             write_json_line(
                 out,
-                &json!({"run": run.name, "status": format!("{status:?}").to_lowercase(),
-                        "total_steps": run.config.step_budget()}),
+                &json!({"cell": i, "run": runs[i].name,
+                        "status": format!("{status:?}").to_lowercase(),
+                        "total_steps": runs[i].config.step_budget()}),
             )?;
         }
         return Ok(());
     }
-    // Only a sweep writes the copy, under the lock this one holds.
-    remove_temporaries(&request.out, &[GRID_COPY_FILE])?;
-    write_atomic(&request.out.join(GRID_COPY_FILE), &text).context("copying the grid")?;
-    let todo: Vec<usize> = (0..runs.len())
-        .filter(|&i| statuses[i] != RunStatus::Finished)
+    if request.cell.is_none() {
+        // Only a sweep writes the copy, under the lock this one holds.
+        remove_temporaries(&request.out, &[GRID_COPY_FILE])?;
+        write_atomic(&request.out.join(GRID_COPY_FILE), &text).context("copying the grid")?;
+    }
+    let todo: Vec<usize> = selected
+        .iter()
+        .zip(&statuses)
+        .filter(|(_, status)| **status != RunStatus::Finished)
+        .map(|(&i, _)| i)
         .collect();
-    let skipped = runs.len() - todo.len();
+    let skipped = selected.len() - todo.len();
     let exe = std::env::current_exe().context("finding the siams binary")?;
     let build = build_id(&exe)?;
-    let total: u64 = runs.iter().map(|r| r.config.step_budget()).sum();
+    let total: u64 = selected.iter().map(|&i| runs[i].config.step_budget()).sum();
     let bar = progress_bar(request.progress, total, 0, "grid steps");
+    let stops = StopRequests::install();
+    let children = Children::default();
     let next = AtomicUsize::new(0);
     let lines: Mutex<Vec<Value>> = Mutex::new(Vec::new());
-    let failed = AtomicUsize::new(0);
+    let (failed, interrupted) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let stop = AtomicBool::new(false);
+    let context = RunContext {
+        exe: &exe,
+        build: &build,
+        eval: &grid.eval,
+        device: request.device,
+        stops,
+        children: &children,
+    };
     std::thread::scope(|scope| {
-        // One bar for the grid: the steps every run's metrics report, polled.
+        // One bar for the grid: the steps every run's metrics report, polled; and a stop
+        // request passed on to the children (again each time: one that started meanwhile
+        // gets it too, and `siams train` takes it any number of times).
         scope.spawn(|| {
             while !stop.load(Ordering::Relaxed) {
-                let done: u64 = runs
+                if stops.requested() {
+                    children.stop_all();
+                }
+                let done: u64 = selected
                     .iter()
-                    .map(|r| {
-                        latest_env_steps(&request.out.join(&r.name)).min(r.config.step_budget())
+                    .map(|&i| {
+                        let run = &runs[i];
+                        latest_env_steps(&request.out.join(&run.name)).min(run.config.step_budget())
                     })
                     .sum();
                 bar.set_position(done);
-                std::thread::sleep(Duration::from_millis(500));
+                std::thread::sleep(Duration::from_millis(200));
             }
         });
         let workers: Vec<_> = (0..request.jobs.min(todo.len()))
             .map(|_| {
                 scope.spawn(|| {
-                    while let Some(&i) = todo.get(next.fetch_add(1, Ordering::SeqCst)) {
+                    while !stops.requested()
+                        && let Some(&i) = todo.get(next.fetch_add(1, Ordering::SeqCst))
+                    {
                         let run = &runs[i];
                         bar.set_message(run.name.clone());
                         let started = Instant::now();
-                        let result =
-                            run_one(&exe, &build, &request.out.join(&run.name), run, &eval);
+                        let folder = request.out.join(&run.name);
+                        let result = run_one(&context, &folder, run, request.cell.is_some());
                         let seconds = started.elapsed().as_secs_f64();
                         let line = match result {
                             Ok(()) => json!({"run": run.name, "status": "finished",
                                              "seconds": seconds}),
+                            Err(e) if e.is::<Interrupted>() => {
+                                interrupted.fetch_add(1, Ordering::SeqCst);
+                                json!({"run": run.name, "status": "interrupted",
+                                       "seconds": seconds, "error": format!("{e:#}")})
+                            }
                             Err(e) => {
                                 failed.fetch_add(1, Ordering::SeqCst);
                                 json!({"run": run.name, "status": "failed", "seconds": seconds,
@@ -491,11 +589,16 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     for line in &lines {
         write_json_line(out, line)?;
     }
-    let failed = failed.load(Ordering::SeqCst);
+    let (failed, interrupted) = (
+        failed.load(Ordering::SeqCst),
+        interrupted.load(Ordering::SeqCst),
+    );
+    let not_started = todo.len() - lines.len();
     write_json_line(
         out,
-        &json!({"runs": runs.len(), "finished": lines.len() - failed, "skipped": skipped,
-                "failed": failed}),
+        &json!({"runs": selected.len(), "finished": lines.len() - failed - interrupted,
+                "skipped": skipped, "failed": failed,
+                "interrupted": interrupted + not_started}),
     )?;
     if failed > 0 {
         return Err(anyhow!(
@@ -503,7 +606,85 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
             todo.len()
         ));
     }
+    if interrupted + not_started > 0 {
+        return Err(anyhow::Error::new(Interrupted(format!(
+            "stopped on request: {} of {} runs left to do; the same command goes on where \
+             they stopped",
+            interrupted + not_started,
+            todo.len()
+        ))));
+    }
     Ok(())
+}
+
+/// The identity of a grid file's text, recorded at a Slurm submission: `fnv1a64:` and the
+/// hash in hex.
+pub fn grid_hash(text: &str) -> String {
+    format!("fnv1a64:{:016x}", siams_train::fnv1a64(text.as_bytes()))
+}
+
+/// Refuses a `--cell` that the grid has not, and a grid whose text is not the one submitted.
+fn check_cell(request: &SweepRequest, text: &str, cells: usize, cell: usize) -> Result<()> {
+    if cell >= cells {
+        return Err(bad_input(format!(
+            "--cell {cell}: the grid has {cells} cells (0 to {})",
+            cells - 1
+        )));
+    }
+    if let Some(wanted) = &request.grid_hash {
+        let found = grid_hash(text);
+        if &found != wanted {
+            return Err(bad_input(format!(
+                "{} changed since the grid was submitted (it is {found} now, {wanted} then): \
+                 restore it, or submit the changed grid again",
+                request.grid.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The running children of a sweep (`siams train`, `siams eval`), to pass a stop on to.
+#[derive(Debug, Default)]
+struct Children(Mutex<Vec<u32>>);
+
+impl Children {
+    fn add(&self, pid: u32) {
+        if let Ok(mut pids) = self.0.lock() {
+            pids.push(pid);
+        }
+    }
+
+    fn remove(&self, pid: u32) {
+        if let Ok(mut pids) = self.0.lock() {
+            pids.retain(|&p| p != pid);
+        }
+    }
+
+    /// Sends each a stop request (SIGTERM).
+    fn stop_all(&self) {
+        if let Ok(pids) = self.0.lock() {
+            for &pid in pids.iter() {
+                send_stop(pid);
+            }
+        }
+    }
+}
+
+/// What every run of a sweep shares.
+struct RunContext<'a> {
+    /// The siams binary the children run.
+    exe: &'a Path,
+    /// Its identity ([`build_id`]).
+    build: &'a str,
+    /// How finished runs are evaluated.
+    eval: &'a EvalSettings,
+    /// Where the children train and evaluate.
+    device: DeviceArg,
+    /// Whether the sweep was asked to stop.
+    stops: StopRequests,
+    /// The children running now.
+    children: &'a Children,
 }
 
 /// The identity of the build at `exe`: `fnv1a64:` and the hash of its bytes in hex.
@@ -512,28 +693,27 @@ fn build_id(exe: &Path) -> Result<String> {
     Ok(format!("fnv1a64:{:016x}", siams_train::fnv1a64(&bytes)))
 }
 
-/// Trains (or resumes) and evaluates one run in `folder` with child processes of `exe`
-/// (whose identity is `build`). The run's status is read again under the folder's lock, which
-/// a live `siams train` of an earlier sweep holds: this waits for it to end first. Under the
-/// lock it removes the temporaries of writes killed halfway (see [`remove_temporaries`]),
-/// saying so in `sweep.jsonl`.
-fn run_one(
-    exe: &Path,
-    build: &str,
-    folder: &Path,
-    run: &PlannedRun,
-    eval: &EvalSettings,
-) -> Result<()> {
+/// Trains (or resumes) and evaluates one run in `folder` with child processes of the
+/// context's binary. It holds the folder's cell lock throughout, so no other sweep or array
+/// task runs the cell meanwhile (a sweep waits for it; a `--cell` task is refused). The run's
+/// status is read again under the folder's run lock, which a live `siams train` of an earlier
+/// sweep holds: this waits for it to end first. Under the lock it removes the temporaries of
+/// writes killed halfway (see [`remove_temporaries`]), saying so in `sweep.jsonl`.
+fn run_one(context: &RunContext, folder: &Path, run: &PlannedRun, cell_task: bool) -> Result<()> {
+    let _cell = match try_lock(folder, CELL_LOCK_FILE)? {
+        Some(lock) => lock,
+        None if cell_task => {
+            return Err(bad_input(format!(
+                "another sweep or array task is running the cell in {} (its {CELL_LOCK_FILE} \
+                 is held)",
+                folder.display()
+            )));
+        }
+        None => lock_when_free(context, folder, CELL_LOCK_FILE, "another sweep's task")?,
+    };
     let lock = match try_lock(folder, LOCK_FILE)? {
         Some(lock) => lock,
-        None => {
-            eprintln!(
-                "siams sweep: waiting for the run in {} to end (another process holds its \
-                 {LOCK_FILE})",
-                folder.display()
-            );
-            wait_for_lock(folder, LOCK_FILE)?
-        }
+        None => lock_when_free(context, folder, LOCK_FILE, "the run")?,
     };
     // The lock keeps out every writer of these files but an evaluation that a killed sweep
     // left running: its write then fails, and this sweep evaluates the run again anyway.
@@ -575,7 +755,7 @@ fn run_one(
     // sweeps away meanwhile.
     drop(lock);
     train.extend(["--out".into(), folder.display().to_string()]);
-    phase(exe, build, folder, "train", &train)?;
+    phase(context, folder, "train", &train)?;
     let checkpoint = folder.join(CHECKPOINT_FILE).display().to_string();
     for file in eval_files(&run.config) {
         let mut args: Vec<String> = vec![
@@ -583,23 +763,49 @@ fn run_one(
             "--checkpoint".into(),
             checkpoint.clone(),
             "--episodes".into(),
-            eval.episodes.to_string(),
+            context.eval.episodes.to_string(),
             "--seed".into(),
-            eval.seed.to_string(),
+            context.eval.seed.to_string(),
             "--spec-seed".into(),
-            eval.spec_seed.to_string(),
+            context.eval.spec_seed.to_string(),
             "--out".into(),
             folder.join(file).display().to_string(),
         ];
         if file == HOLDOUT_EVAL_FILE {
             args.push("--holdout".into());
         }
-        if eval.greedy {
+        if context.eval.greedy {
             args.push("--greedy".into());
         }
-        phase(exe, build, folder, file, &args)?;
+        phase(context, folder, file, &args)?;
     }
     Ok(())
+}
+
+/// Waits until `folder/name`'s lock is free and takes it, saying once on stderr what it
+/// waits for (`holder`); a stop request ends the wait with [`Interrupted`].
+fn lock_when_free(
+    context: &RunContext,
+    folder: &Path,
+    name: &str,
+    holder: &str,
+) -> Result<fs::File> {
+    eprintln!(
+        "siams sweep: waiting for {holder} in {} to end (another process holds its {name})",
+        folder.display()
+    );
+    loop {
+        if let Some(lock) = try_lock(folder, name)? {
+            return Ok(lock);
+        }
+        if context.stops.requested() {
+            return Err(anyhow::Error::new(Interrupted(format!(
+                "stopped on request while waiting for {}'s {name}",
+                folder.display()
+            ))));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
 }
 
 /// Moves the files a fresh start replaces (metrics, configs, evaluations) into the run
@@ -647,9 +853,16 @@ fn log_record(folder: &Path, record: &Value) -> Result<()> {
     log.write_all(&line).context("writing sweep.jsonl")
 }
 
-/// Runs `exe args` with its output appended to the run's `train.log`, single-threaded, and
-/// logs the phase's start and end to `sweep.jsonl`.
-fn phase(exe: &Path, build: &str, folder: &Path, what: &str, args: &[String]) -> Result<()> {
+/// Runs the context's binary with `args` (and `--device` unless it is the CPU) with its
+/// output appended to the run's `train.log`, single-threaded, and logs the phase's start and
+/// end to `sweep.jsonl`. A child that stopped on request (status 75, or ended by the signal
+/// this sweep passed on) is [`Interrupted`], any other failure an error.
+fn phase(context: &RunContext, folder: &Path, what: &str, args: &[String]) -> Result<()> {
+    if context.stops.requested() {
+        return Err(anyhow::Error::new(Interrupted(format!(
+            "stopped on request before {what} began"
+        ))));
+    }
     let log = fs::OpenOptions::new()
         .create(true)
         .append(true)
@@ -658,23 +871,38 @@ fn phase(exe: &Path, build: &str, folder: &Path, what: &str, args: &[String]) ->
     log_record(
         folder,
         &json!({"phase": what, "start": true, "env_steps": latest_env_steps(folder),
-                "build": build}),
+                "build": context.build}),
     )?;
     let started = Instant::now();
-    let status = Command::new(exe)
-        .args(args)
+    let mut command = Command::new(context.exe);
+    command.args(args);
+    if context.device != DeviceArg::Cpu {
+        command.args(["--device", context.device.name()]);
+    }
+    let mut child = command
         .env("RAYON_NUM_THREADS", "1")
         .stdin(Stdio::null())
         .stdout(log.try_clone()?)
         .stderr(log)
-        .status()
-        .with_context(|| format!("starting {}", exe.display()))?;
+        .spawn()
+        .with_context(|| format!("starting {}", context.exe.display()))?;
+    context.children.add(child.id());
+    let status = child.wait();
+    context.children.remove(child.id());
+    let status = status.with_context(|| format!("waiting for {what}"))?;
+    let interrupted = status.code() == Some(i32::from(EXIT_INTERRUPTED))
+        || (status.code().is_none() && context.stops.requested());
     let seconds = started.elapsed().as_secs_f64();
     log_record(
         folder,
         &json!({"phase": what, "seconds": seconds, "ok": status.success(),
-                "env_steps": latest_env_steps(folder)}),
+                "interrupted": interrupted, "env_steps": latest_env_steps(folder)}),
     )?;
+    if interrupted {
+        return Err(anyhow::Error::new(Interrupted(format!(
+            "{what} stopped on request ({status}); the same sweep goes on from there"
+        ))));
+    }
     if !status.success() {
         return Err(anyhow!("{what} exited with {status}"));
     }
@@ -722,7 +950,7 @@ episodes = 2
 
     #[test]
     fn a_grid_plans_every_combination_in_file_order() {
-        let (runs, eval) = plan(GRID).unwrap();
+        let Grid { runs, eval, .. } = plan(GRID, false).unwrap();
         let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(
             names,
@@ -741,15 +969,43 @@ episodes = 2
         // Dotted keys reach into the tables, keeping the base's other fields.
         let nested =
             format!("{GRID}\n").replace("seed = [1, 2]", "seed = [1, 2]\n\"ppo.lr\" = [0.001]");
-        let (runs, _) = plan(&nested).unwrap();
+        let runs = plan(&nested, false).unwrap().runs;
         assert_eq!(runs[0].name, "method-siams_seed-1_ppo.lr-0.001");
         assert_eq!((runs[0].config.ppo.lr, runs[0].config.ppo.envs), (0.001, 2));
-        assert!(plan(&GRID.replace("seed = [1, 2]", "\"obs.x\" = [1]")).is_err());
+        assert!(plan(&GRID.replace("seed = [1, 2]", "\"obs.x\" = [1]"), false).is_err());
+    }
+
+    #[test]
+    fn a_resumable_plan_gives_runs_their_test_period_unless_the_grid_sets_one() {
+        let period = |text: &str, resumable| {
+            plan(text, resumable).unwrap().runs[0]
+                .config
+                .fresh_episodes_every
+        };
+        assert_eq!(period(GRID, false), 0);
+        assert_eq!(period(GRID, true), 25, "test.every_updates' default");
+        let tested = GRID.replace("[grid]", "test = { every_updates = 7 }\n[grid]");
+        assert_eq!(period(&tested, true), 7);
+        // Told otherwise, in [base] or as an axis, even to 0.
+        let set = GRID.replace("[grid]", "fresh_episodes_every = 0\n[grid]");
+        assert_eq!(period(&set, true), 0);
+        let axis = GRID.replace("seed = [1, 2]", "seed = [1, 2]\nfresh_episodes_every = [3]");
+        assert_eq!(period(&axis, true), 3);
+        // [slurm] is read, and checked like the other tables.
+        let slurm = format!("{GRID}\n[slurm]\ncpus = 2\ntime = \"1:00:00\"\n");
+        assert_eq!(plan(&slurm, false).unwrap().slurm.cpus, Some(2));
+        let typo = format!("{GRID}\n[slurm]\ncpu = 2\n");
+        assert!(
+            plan(&typo, false)
+                .unwrap_err()
+                .to_string()
+                .contains("unknown field `cpu`")
+        );
     }
 
     #[test]
     fn bad_grids_say_what_is_wrong() {
-        let err = |text: &str| plan(text).unwrap_err().to_string();
+        let err = |text: &str| plan(text, false).unwrap_err().to_string();
         assert!(err("[grid]\nmethod = [\"siams\", \"banana\"]").contains("banana"));
         assert!(err("[grid]\nseed = []").contains("no values"));
         assert!(err("[grid]\nseed = 3").contains("list"));
