@@ -517,6 +517,8 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
     let next = AtomicUsize::new(0);
     let lines: Mutex<Vec<Value>> = Mutex::new(Vec::new());
     let (failed, interrupted) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    // A cell's task ends with its run's own error (and its exit status).
+    let cell_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
     let context = RunContext {
         exe: &exe,
@@ -568,8 +570,12 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
                             }
                             Err(e) => {
                                 failed.fetch_add(1, Ordering::SeqCst);
-                                json!({"run": run.name, "status": "failed", "seconds": seconds,
-                                       "error": format!("{e:#}")})
+                                let line = json!({"run": run.name, "status": "failed",
+                                                  "seconds": seconds, "error": format!("{e:#}")});
+                                if let Ok(mut cell_error) = cell_error.lock() {
+                                    *cell_error = Some(e);
+                                }
+                                line
                             }
                         };
                         if let Ok(mut lines) = lines.lock() {
@@ -600,6 +606,11 @@ pub fn sweep(request: &SweepRequest, out: &mut dyn Write) -> Result<()> {
                 "skipped": skipped, "failed": failed,
                 "interrupted": interrupted + not_started}),
     )?;
+    if request.cell.is_some()
+        && let Some(error) = cell_error.into_inner().ok().flatten()
+    {
+        return Err(error);
+    }
     if failed > 0 {
         return Err(anyhow!(
             "{failed} of {} runs failed: see their train.log",
