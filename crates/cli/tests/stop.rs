@@ -116,7 +116,7 @@ fn a_run_stopped_by_sigterm_resumes_into_the_run_that_never_stopped() {
     let line: Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!((&line["interrupted"], &line["exact"]), (&true.into(), &true.into()));
     let updates = line["updates"].as_u64().unwrap();
-    assert!(updates % 8 == 0 && updates < 40, "stopped at update {updates}");
+    assert!(updates.is_multiple_of(8) && updates < 40, "stopped at update {updates}");
     let logged = std::fs::read_to_string(stopped.join("metrics.jsonl")).unwrap();
     assert_eq!(logged.lines().count() as u64, updates, "the checkpoint holds every update");
 
