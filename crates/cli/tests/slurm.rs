@@ -131,7 +131,7 @@ impl Cluster {
                  SlurmctldLogFile={d}/log/slurmctld.log\nSlurmdLogFile={d}/log/slurmd.log\n\
                  ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n\
                  SelectType=select/cons_tres\nSelectTypeParameters=CR_Core\n\
-                 SchedulerType=sched/backfill\nSchedulerParameters=defer_batch\n\
+                 SchedulerType=sched/backfill\nSchedulerParameters=sched_interval=2,bf_interval=1\n\
                  JobCompType=jobcomp/none\nAccountingStorageType=accounting_storage/none\n\
                  JobAcctGatherType=jobacct_gather/none\nMpiDefault=none\nReturnToService=2\n\
                  NodeName={host} NodeAddr=127.0.0.1 CPUs=2 RealMemory=4000 State=UNKNOWN\n\
@@ -365,25 +365,35 @@ fn a_grid_on_slurm_ends_with_the_files_of_a_local_sweep_even_when_a_task_is_pree
         updates_logged(&cell) >= 3
     });
     let task = format!("{job}_0");
-    // scancel may also say the job "can not be altered now" while it signals it: what counts
-    // is that the run stopped and the task was requeued, checked below.
-    let _ = cluster
+    // scancel signals the task at once, but with the task requeued it goes on retrying ("Job
+    // can not be altered now") and signals it again once it runs again: it is stopped as soon
+    // as the task is requeued. What counts is that the run stopped and the task was requeued.
+    let mut scancel = cluster
         .command("scancel")
         .args(["--full", "--signal=TERM", &task])
-        .output();
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     wait_until(PATIENCE, "cell 0 to be requeued", || {
         cluster
             .run("squeue", &["-h", "-j", &task, "-o", "%T|%r"])
             .is_some_and(|s| s.starts_with("PENDING"))
     });
+    let _ = scancel.kill();
+    let _ = scancel.wait();
     let stopped_at = updates_logged(&cell);
-    // Slurm holds a requeued job for two minutes; the test has no need to wait them out.
-    checked(
-        cluster
+    // Slurm holds a requeued job for two minutes; the test has no need to wait them out. (An
+    // update while the requeue is still completing is overwritten by it: again until it runs.)
+    wait_until(PATIENCE, "cell 0 to start again", || {
+        let _ = cluster
             .command("scontrol")
-            .args(["update", &format!("JobId={task}"), "StartTime=now"]),
-        "scontrol update StartTime=now",
-    );
+            .args(["update", &format!("JobId={task}"), "StartTime=now"])
+            .output();
+        !cluster
+            .run("squeue", &["-h", "-j", &task, "-o", "%T"])
+            .is_some_and(|s| s.starts_with("PENDING"))
+    });
     cluster.wait_for(&job, &preempted);
     let preempted_seconds = submitted.elapsed().as_secs_f64();
     let log = std::fs::read_to_string(cell.join("sweep.jsonl")).unwrap();
@@ -399,6 +409,12 @@ fn a_grid_on_slurm_ends_with_the_files_of_a_local_sweep_even_when_a_task_is_pree
         starts >= 2 && records.iter().any(|r| r["interrupted"] == true),
         "cell 0 was not stopped and resumed (stopped at {stopped_at} updates): {log}"
     );
+    // Each start is logged at the checkpoint it resumes from: a fresh-episode point, every
+    // 10 updates of 64 steps.
+    for record in records.iter().filter(|r| r["start"] == true) {
+        let steps = record["env_steps"].as_u64().unwrap();
+        assert!(steps.is_multiple_of(640), "a start at {steps} steps: {log}");
+    }
     let task_log =
         std::fs::read_to_string(preempted.join("slurm/logs/task-0.log")).unwrap_or_default();
     assert!(task_log.contains("requeued"), "{task_log}");

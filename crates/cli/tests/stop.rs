@@ -114,11 +114,21 @@ fn a_run_stopped_by_sigterm_resumes_into_the_run_that_never_stopped() {
     assert_eq!(output.status.code(), Some(75), "{stderr}");
     assert!(stderr.contains("stopped on request at update"), "{stderr}");
     let line: Value = serde_json::from_slice(&output.stdout).unwrap();
-    assert_eq!((&line["interrupted"], &line["exact"]), (&true.into(), &true.into()));
+    assert_eq!(
+        (&line["interrupted"], &line["exact"]),
+        (&true.into(), &true.into())
+    );
     let updates = line["updates"].as_u64().unwrap();
-    assert!(updates.is_multiple_of(8) && updates < 40, "stopped at update {updates}");
+    assert!(
+        updates.is_multiple_of(8) && updates < 40,
+        "stopped at update {updates}"
+    );
     let logged = std::fs::read_to_string(stopped.join("metrics.jsonl")).unwrap();
-    assert_eq!(logged.lines().count() as u64, updates, "the checkpoint holds every update");
+    assert_eq!(
+        logged.lines().count() as u64,
+        updates,
+        "the checkpoint holds every update"
+    );
 
     let output = siams()
         .args(["train", "--quiet", "--resume", "--out"])
@@ -143,7 +153,10 @@ fn a_second_ctrl_c_stops_at_once_and_the_run_resumes_from_its_last_checkpoint() 
     let config = scratch.0.join("config.json");
     std::fs::write(
         &config,
-        CONFIG.replace("\"fresh_episodes_every\": 8", "\"fresh_episodes_every\": 1000"),
+        CONFIG.replace(
+            "\"fresh_episodes_every\": 8",
+            "\"fresh_episodes_every\": 1000",
+        ),
     )
     .unwrap();
     let out = scratch.0.join("run");
@@ -157,7 +170,10 @@ fn a_second_ctrl_c_stops_at_once_and_the_run_resumes_from_its_last_checkpoint() 
     let stderr = text(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("Ctrl-C again stops at once"), "{stderr}");
-    assert!(!out.join("checkpoint.bin").exists(), "no checkpoint before update 1000");
+    assert!(
+        !out.join("checkpoint.bin").exists(),
+        "no checkpoint before update 1000"
+    );
 }
 
 /// `siams sweep GRID --out OUT ARGS…`.
@@ -187,26 +203,41 @@ fn a_cell_task_refuses_a_cell_out_of_range_a_changed_grid_and_a_cell_already_run
     let out = scratch.0.join("out");
     let (code, stderr) = refused(&mut sweep(&grid, &out, &["--cell", "2"]));
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("--cell 2: the grid has 2 cells (0 to 1)"), "{stderr}");
+    assert!(
+        stderr.contains("--cell 2: the grid has 2 cells (0 to 1)"),
+        "{stderr}"
+    );
     let (code, stderr) = refused(&mut sweep(
         &grid,
         &out,
         &["--cell", "0", "--grid-hash", "fnv1a64:0000000000000000"],
     ));
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("changed since the grid was submitted"), "{stderr}");
-    assert!(!out.join("seed-1").exists(), "nothing written for a refused task");
+    assert!(
+        stderr.contains("changed since the grid was submitted"),
+        "{stderr}"
+    );
+    assert!(
+        !out.join("seed-1").exists(),
+        "nothing written for a refused task"
+    );
 
     let first = spawn(&mut sweep(&grid, &out, &["--cell", "0"]));
     wait_for_updates(&out.join("seed-1"), 1);
     let (code, stderr) = refused(&mut sweep(&grid, &out, &["--cell", "0"]));
     assert_eq!(code, Some(2), "{stderr}");
-    assert!(stderr.contains("another sweep or array task is running the cell"), "{stderr}");
+    assert!(
+        stderr.contains("another sweep or array task is running the cell"),
+        "{stderr}"
+    );
     let output = first.wait_with_output().unwrap();
     assert!(output.status.success(), "{}", text(&output.stderr));
     let summary: Value =
         serde_json::from_str(text(&output.stdout).lines().last().unwrap()).unwrap();
-    assert_eq!((&summary["runs"], &summary["finished"]), (&1.into(), &1.into()));
+    assert_eq!(
+        (&summary["runs"], &summary["finished"]),
+        (&1.into(), &1.into())
+    );
     assert!(out.join("seed-1/eval.json").exists() && !out.join("seed-2").exists());
 
     let status = siams()
@@ -258,9 +289,13 @@ fn a_submission_refuses_what_sbatch_would_and_writes_a_script_on_a_dry_run() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("slurm-client"), "{stderr}");
 
-    let output = sweep(&grid, &out, &["--slurm", "--dry-run", "--slurm-concurrency", "1"])
-        .output()
-        .unwrap();
+    let output = sweep(
+        &grid,
+        &out,
+        &["--slurm", "--dry-run", "--slurm-concurrency", "1"],
+    )
+    .output()
+    .unwrap();
     assert!(output.status.success(), "{}", text(&output.stderr));
     let line: Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(line["cells"], serde_json::json!([0, 1]));
@@ -274,5 +309,8 @@ fn a_submission_refuses_what_sbatch_would_and_writes_a_script_on_a_dry_run() {
         .output()
         .unwrap();
     assert!(check.status.success(), "{}", text(&check.stderr));
-    assert!(!out.join("slurm/submissions.jsonl").exists(), "a dry run submits nothing");
+    assert!(
+        !out.join("slurm/submissions.jsonl").exists(),
+        "a dry run submits nothing"
+    );
 }

@@ -83,6 +83,14 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Parts, TrainError> {
     Ok(Parts { sections })
 }
 
+/// The updates and environment steps a checkpoint was taken at, read without building its
+/// trainer (what a sweep logs as the point a resumed run starts from).
+pub fn checkpoint_progress(bytes: &[u8]) -> Result<(u64, u64), TrainError> {
+    let [_, state, _, _] = decode(bytes)?.sections;
+    let state = read_state(&state)?;
+    Ok((state.updates, state.env_steps))
+}
+
 impl Trainer {
     /// The whole training state as bytes (see the module docs for the layout); every tensor
     /// read is async.

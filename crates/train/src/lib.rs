@@ -93,7 +93,7 @@ pub use batch::{HostBatch, HostObs, Pool, TaskSpace};
 #[cfg(not(target_arch = "wasm32"))]
 pub use block::block_on;
 pub use block::now_or_never;
-pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION};
+pub use checkpoint::{CHECKPOINT_MAGIC, CHECKPOINT_VERSION, checkpoint_progress};
 pub use config::{
     CONTINUOUS_ENTROPY_COEF, CurriculumKind, DISCRETE_ENTROPY_COEF, MAX_BATCH, MAX_ENVS,
     MAX_EPISODES_PER_TASK, MAX_EPOCHS, MAX_EVAL_EPISODES, MAX_PARALLEL, MAX_ROLLOUT_STEPS,

@@ -21,10 +21,11 @@
 //! started with), what `siams train` writes (`config.json`, `metrics.jsonl`, `checkpoint.bin`,
 //! `train.log`), `eval.json` (specs from the training distribution), `eval-holdout.json`
 //! (specs inside the held-out region, when the run held some out), and `sweep.jsonl`: for each
-//! phase a line when it starts (`"start": true`, the env steps it starts from and the build
-//! that runs it: the FNV-1a 64 of the siams binary) and one when it ends (how long it ran and
-//! whether it succeeded), so a run killed and resumed later shows both of its starts; and
-//! what a start moved aside or removed (the temporaries of writes killed halfway).
+//! phase a line when it starts (`"start": true`, the env steps of the checkpoint it starts
+//! from and the build that runs it: the FNV-1a 64 of the siams binary) and one when it ends
+//! (how long it ran, whether it succeeded, whether it stopped on request), so a run killed and
+//! resumed later shows both of its starts; and what a start moved aside or removed (the
+//! temporaries of writes killed halfway).
 //!
 //! Each run is a child process of this binary (`siams train`, then `siams eval`), so runs are
 //! deterministic whatever runs beside them (burn's initialisation seed is process-global) and
@@ -35,6 +36,12 @@
 //! checkpoint has trained longer; a run that stopped at the budget, up to one rollout past it,
 //! goes on to its evaluations); any other change of a started run's config is refused.
 //! Each run is single-threaded unless the base config sets `threads`.
+//!
+//! Asked to stop (SIGTERM, Ctrl-C) a sweep starts no further run and passes the request on to
+//! its children, which stop where they resume from; it then ends with status 75.
+//! `--cell N` runs only the grid's cell N (what a Slurm array task runs, beside the other
+//! cells' tasks: see [`slurm`]); `siams sweep status DIR` says where each cell stands (see
+//! [`status`]).
 
 mod slurm;
 mod status;
@@ -881,7 +888,7 @@ fn phase(context: &RunContext, folder: &Path, what: &str, args: &[String]) -> Re
         .context("opening train.log")?;
     log_record(
         folder,
-        &json!({"phase": what, "start": true, "env_steps": latest_env_steps(folder),
+        &json!({"phase": what, "start": true, "env_steps": checkpoint_env_steps(folder),
                 "build": context.build}),
     )?;
     let started = Instant::now();
@@ -918,6 +925,17 @@ fn phase(context: &RunContext, folder: &Path, what: &str, args: &[String]) -> Re
         return Err(anyhow!("{what} exited with {status}"));
     }
     Ok(())
+}
+
+/// The env steps of the run's checkpoint, where a phase starts from (0 without one, or with
+/// one that does not read: the phase then says what is wrong with it). Regression: the start
+/// was read from the metrics, whose lines after the checkpoint a resumed run drops, so a
+/// resume was logged as starting up to a checkpoint period later than it did.
+fn checkpoint_env_steps(folder: &Path) -> u64 {
+    fs::read(folder.join(CHECKPOINT_FILE))
+        .ok()
+        .and_then(|bytes| siams_train::checkpoint_progress(&bytes).ok())
+        .map_or(0, |(_, env_steps)| env_steps)
 }
 
 /// The env steps of the last complete line of a run's metrics (0 without one).
