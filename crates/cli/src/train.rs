@@ -200,17 +200,20 @@ pub fn train(request: &TrainRequest, out: &mut dyn Write) -> Result<()> {
     metrics.flush()?;
     save(&trainer, &checkpoint)?;
     bar.finish();
-    write_json_line(
-        out,
-        &serde_json::json!({
-            "out": request.out.display().to_string(),
-            "updates": trainer.updates(),
-            "env_steps": trainer.env_steps(),
-            "level": trainer.level(),
-            "test_success": trainer.curriculum().latest().map(|t| t.mean_success),
-            "seconds": started.elapsed().as_secs_f64(),
-        }),
-    )
+    let mut line = where_it_stands(request, &trainer);
+    line["test_success"] = serde_json::json!(trainer.curriculum().latest().map(|t| t.mean_success));
+    line["seconds"] = serde_json::json!(started.elapsed().as_secs_f64());
+    write_json_line(out, &line)
+}
+
+/// `{"out", "updates", "env_steps", "level"}` of a run: what its last line says first.
+fn where_it_stands(request: &TrainRequest, trainer: &Trainer) -> Value {
+    serde_json::json!({
+        "out": request.out.display().to_string(),
+        "updates": trainer.updates(),
+        "env_steps": trainer.env_steps(),
+        "level": trainer.level(),
+    })
 }
 
 /// What a run stopped on request says: one JSON line on `out` (`{"out", "updates",
@@ -223,18 +226,10 @@ fn stopped(
     exact: bool,
     out: &mut dyn Write,
 ) -> anyhow::Error {
-    let line = write_json_line(
-        out,
-        &serde_json::json!({
-            "out": request.out.display().to_string(),
-            "updates": trainer.updates(),
-            "env_steps": trainer.env_steps(),
-            "level": trainer.level(),
-            "interrupted": true,
-            "exact": exact,
-        }),
-    );
-    if let Err(e) = line {
+    let mut line = where_it_stands(request, trainer);
+    line["interrupted"] = true.into();
+    line["exact"] = exact.into();
+    if let Err(e) = write_json_line(out, &line) {
         return e;
     }
     let how = if exact {

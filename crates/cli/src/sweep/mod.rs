@@ -166,13 +166,7 @@ pub fn plan(text: &str, resumable: bool) -> Result<Grid> {
             )));
         }
     }
-    let slurm: SlurmSettings = match file.get("slurm") {
-        Some(s) => s
-            .clone()
-            .try_into()
-            .map_err(|e| bad_input(format!("the grid: [slurm]: {e}")))?,
-        None => SlurmSettings::default(),
-    };
+    let slurm: SlurmSettings = section(&file, "slurm")?;
     let base: serde_json::Map<String, Value> = match file.get("base") {
         Some(b) => serde_json::to_value(b)
             .ok()
@@ -180,13 +174,7 @@ pub fn plan(text: &str, resumable: bool) -> Result<Grid> {
             .ok_or_else(|| bad_input("the grid: [base] must be a table"))?,
         None => serde_json::Map::new(),
     };
-    let eval: EvalSettings = match file.get("eval") {
-        Some(e) => e
-            .clone()
-            .try_into()
-            .map_err(|e| bad_input(format!("the grid: [eval]: {e}")))?,
-        None => EvalSettings::default(),
-    };
+    let eval: EvalSettings = section(&file, "eval")?;
     if eval.episodes == 0 {
         return Err(bad_input("the grid: eval.episodes must be at least 1"));
     }
@@ -255,6 +243,17 @@ pub fn plan(text: &str, resumable: bool) -> Result<Grid> {
         ));
     }
     Ok(Grid { runs, eval, slurm })
+}
+
+/// The grid's table `[name]` read as a `T` (its default when the grid has none).
+fn section<T: Default + serde::de::DeserializeOwned>(file: &toml::Table, name: &str) -> Result<T> {
+    match file.get(name) {
+        Some(table) => table
+            .clone()
+            .try_into()
+            .map_err(|e| bad_input(format!("the grid: [{name}]: {e}"))),
+        None => Ok(T::default()),
+    }
 }
 
 /// The config field that makes resumes exact.
