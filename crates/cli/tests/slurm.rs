@@ -351,6 +351,22 @@ fn a_grid_on_slurm_ends_with_the_files_of_a_local_sweep_even_when_a_task_is_pree
     let submitted = Instant::now();
     let plain = dir.join("slurm-plain");
     let job = cluster.submit(&grid, &plain);
+    // A second submission while the first has tasks queued or running would run each cell
+    // twice over: refused.
+    let again = cluster
+        .siams()
+        .arg("sweep")
+        .arg(&grid)
+        .arg("--out")
+        .arg(&plain)
+        .arg("--slurm")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        again.status.code() == Some(2) && stderr.contains("still has"),
+        "{stderr}"
+    );
     cluster.wait_for(&job, &plain);
     let plain_seconds = submitted.elapsed().as_secs_f64();
     let problems = differences(&local, &plain);

@@ -10,7 +10,8 @@
 //! (`scontrol requeue`). A grid submitted so gets `fresh_episodes_every` where it sets none (see
 //! [`super::plan`]), so a run preempted any number of times ends with the bytes of one that
 //! never was. Every submission is appended to `DIR/slurm/submissions.jsonl` (its job id, the
-//! grid's path and hash, the cells, the build); `siams sweep status DIR` reads the latest.
+//! grid's path and hash, the cells, the build); `siams sweep status DIR` reads the latest, and a
+//! new submission is refused while the latest has tasks queued or running.
 //!
 //! Resources come from the grid's `[slurm]` table and the `--slurm-*` flags (a flag wins):
 //!
@@ -138,6 +139,20 @@ pub(super) fn submit(
         return Err(bad_input(
             "--slurm submits the whole grid: it takes no --cell",
         ));
+    }
+    if let Some(earlier) = latest_submission(&request.out) {
+        let queued = super::status::queued_tasks(&earlier);
+        if !queued.is_empty() {
+            return Err(bad_input(format!(
+                "job {} of the last submission to {} still has {} task(s) queued or running: \
+                 wait for it (`siams sweep status {}`), or `scancel {}` first",
+                earlier.job_id,
+                request.out.display(),
+                queued.len(),
+                request.out.display(),
+                earlier.job_id
+            )));
+        }
     }
     let settings = flags.over(&grid.slurm);
     let threads = grid

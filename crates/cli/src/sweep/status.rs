@@ -162,22 +162,28 @@ pub struct TaskState {
     pub reason: String,
 }
 
-/// The states of the submission's tasks: `squeue`'s (queued and running), then `sacct`'s for
-/// the others (where accounting is kept); none where neither answers.
-fn slurm_states(submission: &Submission) -> Vec<TaskState> {
-    let mut states = Vec::new();
-    if find_on_path("squeue").is_some()
-        && let Some(text) = run_quietly(Command::new("squeue").args([
-            "-h",
-            "-r",
-            "-j",
-            &submission.job_id,
-            "-o",
-            "%K|%T|%r",
-        ]))
-    {
-        states.extend(parse_squeue(&text));
+/// The submission's tasks that Slurm has queued or running (`squeue`'s view; none where it
+/// does not answer).
+pub fn queued_tasks(submission: &Submission) -> Vec<TaskState> {
+    if find_on_path("squeue").is_none() {
+        return Vec::new();
     }
+    run_quietly(Command::new("squeue").args([
+        "-h",
+        "-r",
+        "-j",
+        &submission.job_id,
+        "-o",
+        "%K|%T|%r",
+    ]))
+    .map(|text| parse_squeue(&text))
+    .unwrap_or_default()
+}
+
+/// The states of the submission's tasks: [`queued_tasks`], then `sacct`'s for the others
+/// (where accounting is kept); none where neither answers.
+fn slurm_states(submission: &Submission) -> Vec<TaskState> {
+    let mut states = queued_tasks(submission);
     if find_on_path("sacct").is_some()
         && let Some(text) = run_quietly(Command::new("sacct").args([
             "-n",
