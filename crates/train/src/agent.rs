@@ -12,9 +12,9 @@ use siams_env::{Action, Env, ObsMode, TaskEnv};
 use siams_policy::ActorCritic;
 
 use crate::batch::{HostBatch, HostObs, Pool, TaskSpace};
-use crate::checkpoint::load_weights;
 use crate::eval::{choose_actions, choose_from};
 use crate::policy::{PolicyAbout, PolicyParts, read_policy};
+use crate::weights::load_weights;
 use crate::{TrainConfig, TrainError};
 
 /// A checkpoint's policy, ready to act in environments of its world and scenario.

@@ -26,17 +26,15 @@
 //!
 //! Every read of tensor data is async, so a run on WebGPU in the browser can save too: the
 //! weights are read in one transaction into a copy of the policy on `Device::flex()`, whose
-//! `into_record` is then a memory copy.
+//! `into_record` is then a memory copy (`weights.rs`, which the policy file shares).
 
-use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
-use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, DType, Device, Tensor, TensorData, Transaction};
+use burn::tensor::Device;
 
-use siams_policy::{ActionHead, ActorCritic};
+use burn::module::Module;
 
 use crate::adam::Adam;
 use crate::container::{self, Format};
-use crate::rollout::floats_of;
+use crate::weights::{load_weights, weights_bytes};
 
 use crate::trainer::{RngState, TrainerState};
 use crate::{TrainConfig, TrainError, Trainer};
@@ -207,108 +205,4 @@ pub(crate) fn read_config(bytes: &[u8]) -> Result<TrainConfig, TrainError> {
 pub(crate) fn read_state(bytes: &[u8]) -> Result<TrainerState, TrainError> {
     crate::json::from_slice(bytes)
         .map_err(|e| TrainError::Corrupted(format!("the training state does not read: {e}")))
-}
-
-/// `model` with the weights section `bytes` loaded (a mismatch names `config`'s policy).
-pub(crate) fn load_weights(
-    model: ActorCritic,
-    bytes: Vec<u8>,
-    config: &TrainConfig,
-) -> Result<ActorCritic, TrainError> {
-    // Shared, so that the check reads the same buffer as the record (a clone is a count).
-    let bytes = Bytes::from_bytes_vec(bytes).shared();
-    check_all_f32(bytes.clone())?;
-    let record = ModuleRecord::from_bytes(bytes).map_err(weights_do_not_read)?;
-    let head = match model.config().action {
-        ActionHead::Gaussian { std, .. } => format!(" and the {std} Gaussian σ"),
-        ActionHead::Categorical { .. } => String::new(),
-    };
-    model.try_load_record(record).map_err(|e| {
-        TrainError::Mismatch(format!(
-            "the weights do not fit a {:?} policy with {:?} observations{head}: {e}",
-            config.method, config.obs
-        ))
-    })
-}
-
-/// The error of a weights section that is not burnpack.
-fn weights_do_not_read(e: impl std::fmt::Display) -> TrainError {
-    TrainError::Corrupted(format!("the weights do not read: {e}"))
-}
-
-/// Refuses a weights section holding a tensor of another type than f32, the only one siams
-/// writes: burn's record loader panics on an integer or boolean tensor where a float
-/// parameter goes (a fuzzer's find), and would keep a float one of another width.
-fn check_all_f32(bytes: Bytes) -> Result<(), TrainError> {
-    let tensors = burn_pack::Reader::from_bytes(bytes)
-        .and_then(burn_pack::Reader::into_tensors)
-        .map_err(weights_do_not_read)?;
-    match tensors.iter().find(|t| t.dtype != DType::F32) {
-        Some(t) => Err(TrainError::Corrupted(format!(
-            "the weights hold `{}` as {:?}, not f32",
-            t.name, t.dtype
-        ))),
-        None => Ok(()),
-    }
-}
-
-/// Replaces each float parameter, in module order, by the values given (on `device`, tracked
-/// for gradients when `require_grad`), keeping its id: a copy of the weights read on flex here,
-/// a helper's policy given the trainer's parameters in `shards.rs`.
-pub(crate) struct ReplaceValues {
-    /// One parameter's values after another.
-    pub values: std::vec::IntoIter<Vec<f32>>,
-    /// Where the new values live.
-    pub device: Device,
-    /// Whether they are tracked for gradients.
-    pub require_grad: bool,
-}
-
-impl ModuleMapper for ReplaceValues {
-    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
-        let (id, tensor, mapper) = param.consume();
-        let shape = tensor.shape();
-        let values = self.values.next().unwrap_or_default();
-        let mut value = Tensor::from_data(TensorData::new(values, shape), &self.device);
-        if self.require_grad {
-            value = value.require_grad();
-        }
-        Param::from_mapped_value(id, value, mapper)
-    }
-}
-
-/// The burnpack bytes of `model`'s weights, read from any device in one async transaction.
-pub(crate) async fn weights_bytes(
-    model: &siams_policy::ActorCritic,
-) -> Result<Vec<u8>, TrainError> {
-    struct Collect(Vec<Tensor<1>>);
-    impl ModuleVisitor for Collect {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let t = param.val();
-            let n = t.shape().num_elements();
-            self.0.push(t.reshape([n]));
-        }
-    }
-    let mut collect = Collect(Vec::new());
-    model.visit(&mut collect);
-    let mut tx = Transaction::default();
-    for t in collect.0 {
-        tx = tx.register(t);
-    }
-    let values = tx
-        .execute_async()
-        .await
-        .map_err(TrainError::device)?
-        .into_iter()
-        .map(floats_of)
-        .collect::<Result<Vec<_>, _>>()?;
-    let copy = model.clone().map(&mut ReplaceValues {
-        values: values.into_iter(),
-        device: Device::flex(),
-        require_grad: false,
-    });
-    copy.into_record()
-        .into_bytes()
-        .map(|b| b.to_vec())
-        .map_err(|e| TrainError::Corrupted(format!("weights do not serialise: {e}")))
 }

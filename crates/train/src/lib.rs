@@ -82,11 +82,13 @@ mod eval;
 pub mod gae;
 pub mod json;
 pub mod loss;
+mod params;
 pub mod policy;
 mod rollout;
 pub mod shards;
 mod test_sample;
 mod trainer;
+mod weights;
 
 pub use agent::Agent;
 pub use batch::{HostBatch, HostObs, Pool, TaskSpace};

@@ -34,8 +34,8 @@ use siams_spec::SPEC_DIM;
 
 use crate::batch::{HostBatch, HostObs, TaskSpace};
 use crate::bytes::{Reader, Writer};
-use crate::checkpoint::ReplaceValues;
 use crate::loss::{PpoInputs, ppo_loss_share};
+use crate::params::{ReplaceValues, parameters};
 use crate::rollout::Rollout;
 use crate::{PpoConfig, TrainConfig, TrainError};
 
@@ -297,37 +297,6 @@ impl ShardGradient {
             terms: [t[0], t[1], t[2], t[3], t[4]],
         })
     }
-}
-
-/// Every parameter of `model` in module order, flattened.
-pub(crate) fn parameters(model: &ActorCritic) -> Vec<Vec<f32>> {
-    struct Collect(Vec<Vec<f32>>);
-    impl ModuleVisitor for Collect {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let values = param
-                .val()
-                .into_data()
-                .try_into_vec::<f32>()
-                .unwrap_or_default();
-            self.0.push(values);
-        }
-    }
-    let mut collect = Collect(Vec::new());
-    model.visit(&mut collect);
-    collect.0
-}
-
-/// How many parameters (tensors) `model` has.
-pub(crate) fn parameter_count(model: &ActorCritic) -> usize {
-    struct Count(usize);
-    impl ModuleVisitor for Count {
-        fn visit_float<const D: usize>(&mut self, _: &Param<Tensor<D>>) {
-            self.0 += 1;
-        }
-    }
-    let mut count = Count(0);
-    model.visit(&mut count);
-    count.0
 }
 
 /// A request's bytes: the parameters (from [`parameters`]) and the shard's samples.

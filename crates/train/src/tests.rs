@@ -684,7 +684,7 @@ fn sharded(shards: usize) -> TrainConfig {
 
 /// The bits of every parameter.
 fn parameter_bits(trainer: &Trainer) -> Vec<u32> {
-    crate::shards::parameters(&trainer.model)
+    crate::params::parameters(&trainer.model)
         .into_iter()
         .flatten()
         .map(f32::to_bits)
@@ -838,7 +838,7 @@ fn a_helper_refuses_bad_requests_and_goes_on() {
     let advantages: Vec<f32> = chunk.iter().map(|&i| t.rollout.advantages[i]).collect();
     let samples =
         crate::shards::ShardSamples::gather(&t.rollout, &t.space.store, &chunk, &advantages, 16);
-    let params = crate::shards::parameters(&t.model);
+    let params = crate::params::parameters(&t.model);
     let request = crate::shards::encode_request(&params, &samples);
     let mut helper = ShardWorker::new(t.config()).unwrap();
     // Samples that read but do not fit the policy: a shorter state, an action it lacks.
@@ -863,7 +863,7 @@ fn a_helper_refuses_bad_requests_and_goes_on() {
         );
     }
     let answer = helper.compute(&request).unwrap();
-    let count = crate::shards::parameter_count(&t.model);
+    let count = crate::params::parameter_count(&t.model);
     let theirs = crate::shards::ShardGradient::decode(&answer, count).unwrap();
     let ours = t.local_shard(&chunk, &samples.rows, 16).unwrap();
     assert_eq!(theirs, ours);

@@ -21,7 +21,7 @@
 
 use std::ops::Range;
 
-use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
+use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
@@ -41,6 +41,7 @@ use crate::eval::{
 };
 use crate::gae::{explained_variance, gae};
 use crate::loss::ppo_loss;
+use crate::params::{self, Materialise, NumberParams};
 use crate::rollout::{Gathered, HostActions, Rollout, read_batch, read_floats};
 use crate::shards::{self, LossRows, ShardGradient, ShardPool, ShardSamples};
 use crate::test_sample::{test_size, test_tasks};
@@ -183,30 +184,6 @@ impl RngState {
         rng.set_stream(self.stream);
         rng.set_word_pos((u128::from(self.word_pos_hi) << 64) | u128::from(self.word_pos_lo));
         rng
-    }
-}
-
-/// Materialises every lazily initialised parameter, in module order.
-struct Materialise;
-
-impl ModuleVisitor for Materialise {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        let _ = param.val();
-    }
-}
-
-/// Gives the parameters the ids 0, 1, 2, … in module order. burn draws fresh ids for every
-/// module built, and checkpoints key the weights and Adam's moments by id, so without this two
-/// runs with the same seed would write different bytes.
-#[derive(Default)]
-struct NumberParams(u64);
-
-impl ModuleMapper for NumberParams {
-    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
-        let (_, tensor, mapper) = param.consume();
-        let id = ParamId::from(self.0);
-        self.0 += 1;
-        Param::from_mapped_value(id, tensor, mapper)
     }
 }
 
@@ -733,7 +710,7 @@ impl Trainer {
     ) -> Result<ShardGradient, TrainError> {
         let parts = shards::split(chunk.len(), self.config.ppo.shards);
         let helpers = self.pool.as_ref().map_or(0, |pool| pool.helpers());
-        let params = (helpers > 0 && parts.len() > 1).then(|| shards::parameters(&self.model));
+        let params = (helpers > 0 && parts.len() > 1).then(|| params::parameters(&self.model));
         let samples = |t: &Trainer, range: &Range<usize>| {
             ShardSamples::gather(
                 &t.rollout,
@@ -762,7 +739,7 @@ impl Trainer {
             t.local_shard(&chunk[range.clone()], &rows, chunk.len())
         };
         let mut total = local(self, &parts[0])?;
-        let count = shards::parameter_count(&self.model);
+        let count = params::parameter_count(&self.model);
         for (shard, range) in pending.into_iter().zip(parts.iter().skip(1)) {
             let g = match shard {
                 None => local(self, range)?,
