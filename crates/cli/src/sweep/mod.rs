@@ -939,23 +939,30 @@ fn checkpoint_env_steps(folder: &Path) -> u64 {
 
 /// The env steps of the last complete line of a run's metrics (0 without one).
 pub fn latest_env_steps(folder: &Path) -> u64 {
-    let Ok(mut file) = fs::File::open(folder.join(METRICS_FILE)) else {
-        return 0;
-    };
-    let len = file.metadata().map_or(0, |m| m.len());
-    let from = len.saturating_sub(8192);
-    if file.seek(SeekFrom::Start(from)).is_err() {
-        return 0;
-    }
-    let mut tail = String::new();
-    if file.read_to_string(&mut tail).is_err() {
-        return 0;
-    }
+    last_metrics(folder)
+        .and_then(|m| m["env_steps"].as_u64())
+        .unwrap_or(0)
+}
+
+/// The last line of a run's metrics that reads as an update's (from the file's last 8 KiB; a
+/// line being written is skipped).
+fn last_metrics(folder: &Path) -> Option<Value> {
+    let tail = file_tail(&folder.join(METRICS_FILE), 8192)?;
     tail.lines()
         .rev()
         .filter_map(|l| serde_json::from_str::<Value>(l).ok())
-        .find_map(|v| v["env_steps"].as_u64())
-        .unwrap_or(0)
+        .find(|m| m["env_steps"].is_u64())
+}
+
+/// The last `bytes` bytes of the file at `path`, as text (invalid UTF-8 replaced: the cut may
+/// fall inside a character); `None` when it does not read.
+fn file_tail(path: &Path, bytes: u64) -> Option<String> {
+    let mut file = fs::File::open(path).ok()?;
+    let len = file.metadata().map_or(0, |m| m.len());
+    file.seek(SeekFrom::Start(len.saturating_sub(bytes))).ok()?;
+    let mut tail = Vec::new();
+    file.read_to_end(&mut tail).ok()?;
+    Some(String::from_utf8_lossy(&tail).into_owned())
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! written.
 
 use std::fs;
-use std::io::{Read, Seek, SeekFrom, Write};
+use std::io::Write;
 use std::path::Path;
 use std::process::Command;
 
@@ -16,9 +16,11 @@ use anyhow::Result;
 use serde_json::{Value, json};
 
 use super::slurm::{Submission, find_on_path, latest_submission};
-use super::{GRID_COPY_FILE, SWEEP_LOG_FILE, TRAIN_LOG_FILE, eval_files, plan};
+use super::{
+    GRID_COPY_FILE, SWEEP_LOG_FILE, TRAIN_LOG_FILE, eval_files, file_tail, last_metrics, plan,
+};
 use crate::output::{bad_input, write_json_line};
-use crate::train::{CHECKPOINT_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, LOCK_FILE, METRICS_FILE};
+use crate::train::{CHECKPOINT_FILE, EVAL_FILE, HOLDOUT_EVAL_FILE, LOCK_FILE};
 
 /// How many of a failed run's last log lines the status shows.
 const LOG_LINES: usize = 5;
@@ -297,10 +299,7 @@ fn is_locked(path: &Path) -> bool {
 
 /// The env steps and level of the last complete metrics line (0 and none without one).
 fn last_update(folder: &Path) -> (u64, Option<u64>) {
-    let line = last_lines(&folder.join(METRICS_FILE), 1)
-        .pop()
-        .and_then(|l| serde_json::from_str::<Value>(&l).ok());
-    match line {
+    match last_metrics(folder) {
         Some(m) => (m["env_steps"].as_u64().unwrap_or(0), m["level"].as_u64()),
         None => (0, None),
     }
@@ -331,21 +330,9 @@ fn last_failure(folder: &Path) -> Option<String> {
 
 /// The last `n` complete lines of the file at `path` (read from its last 64 KiB).
 fn last_lines(path: &Path, n: usize) -> Vec<String> {
-    let Ok(mut file) = fs::File::open(path) else {
+    let Some(text) = file_tail(path, 65_536) else {
         return Vec::new();
     };
-    let len = file.metadata().map_or(0, |m| m.len());
-    if file
-        .seek(SeekFrom::Start(len.saturating_sub(65_536)))
-        .is_err()
-    {
-        return Vec::new();
-    }
-    let mut bytes = Vec::new();
-    if file.read_to_end(&mut bytes).is_err() {
-        return Vec::new();
-    }
-    let text = String::from_utf8_lossy(&bytes);
     let complete = text.rsplit_once('\n').map_or("", |(head, _)| head);
     let lines: Vec<&str> = complete.lines().filter(|l| !l.trim().is_empty()).collect();
     lines[lines.len().saturating_sub(n)..]
