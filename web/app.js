@@ -8,6 +8,7 @@
 import { drawAutomaton } from './automaton.js';
 import { startEmbedding } from './embedding.js';
 import { guard } from './guard.js';
+import { startClassroom } from './classroom.js';
 import { renderLessons } from './lessons.js';
 import { linkNote, readLink, writeLink } from './link.js';
 import { renderTree } from './tree.js';
@@ -158,7 +159,12 @@ function start(api) {
 
   /** Puts the page's state into its address now. */
   function writeAddress() {
-    const fields = [['f', input.value], ...(world?.linkFields() ?? []), ...(training?.linkFields() ?? [])];
+    const fields = [
+      ['f', input.value],
+      ...(world?.linkFields() ?? []),
+      ...(training?.linkFields() ?? []),
+      ...(classroom?.linkFields() ?? []),
+    ];
     history.replaceState(null, '', writeLink(fields) || location.pathname);
   }
 
@@ -271,6 +277,7 @@ function start(api) {
   guard(() => startEmbedding(api));
   const world = guard(() => startWorld(api));
   const training = guard(() => startTraining(api));
+  const classroom = guard(() => startClassroom({ onChange: saveLink }));
   /**
    * Sets the page up from a link's hash: the formula first (it picks the world), then the
    * world's and the form's fields; a note names what could not be used.
@@ -284,6 +291,7 @@ function start(api) {
       ...link.notes,
       ...(guard(() => world?.applyLink(link.fields)) ?? []),
       ...(guard(() => training?.applyLink(link.fields)) ?? []),
+      ...(guard(() => classroom?.applyLink(link.fields)) ?? []),
       ...[...link.fields.keys()].map((k) => `${JSON.stringify(k)} is not a field of a siams link`),
     ];
     const note = linkNote(notes);
@@ -298,7 +306,7 @@ function start(api) {
   // The event's own address, not `location.hash`: the page's pending write of its state into
   // the address (saveLink) may run between the navigation and this event, and would undo it.
   addEventListener('hashchange', (event) => guard(() => openLink(new URL(event.newURL).hash)));
-  renderLessons($('lessons'));
+  renderLessons($('lessons'), (lesson) => guard(() => classroom?.openLesson(lesson)));
   addEventListener('siams-link', saveLink);
   for (const id of ['world', 'train']) $(id).addEventListener('change', saveLink);
   /** Shows `text` (to copy by hand where the clipboard is not allowed) and copies it. */

@@ -46,6 +46,7 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
         view = fresh;
         old.free();
         canvas.dataset.backend = view.backend();
+        fitted = [0, 0]; // the fresh view has its own surface to size
         fit();
       })
       // The canvas keeps its first context kind: when that one cannot come back, stay blank.
@@ -75,10 +76,13 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
     });
   }
 
+  let fitted = [0, 0]; // the surface's size after the last fit
   function fit() {
     const ratio = window.devicePixelRatio || 1;
     const width = Math.max(1, Math.round(canvas.clientWidth * ratio));
     const height = Math.max(1, Math.round(canvas.clientHeight * ratio));
+    if (width === fitted[0] && height === fitted[1]) return;
+    fitted = [width, height];
     try {
       view.resize(width, height);
     } catch (err) {
@@ -160,7 +164,16 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
   canvas.addEventListener('pointercancel', onPointerUp);
   canvas.addEventListener('wheel', onWheel, { passive: false });
   canvas.style.touchAction = 'none';
-  const observer = new ResizeObserver(fit);
+  // Resizing the surface changes the canvas's own size: fitting in the observer's callback
+  // would notify it again within the frame (the browser's "ResizeObserver loop" error).
+  let fitFrame = 0;
+  const observer = new ResizeObserver(() => {
+    if (fitFrame) return;
+    fitFrame = requestAnimationFrame(() => {
+      fitFrame = 0;
+      fit();
+    });
+  });
   observer.observe(canvas);
   fit();
 
@@ -173,6 +186,8 @@ export async function attachArmView(canvas, wasm, getWorld, onSpecDrag) {
     canvas.removeEventListener('wheel', onWheel);
     if (frame) cancelAnimationFrame(frame);
     frame = 0;
+    if (fitFrame) cancelAnimationFrame(fitFrame);
+    fitFrame = 0;
   }
 
   return {

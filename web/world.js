@@ -1,7 +1,7 @@
 // The world view: the navigation room or the arm task of crates/env, played by keyboard, with
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
-// drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
+// draws the agent's trails (trails.js), drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
 // — or with the training panel's latest (`siams-policy` events), and announces a change of
 // scenario as `siams-scenario` and the policy that drives the agent as `siams-agent`.
 
@@ -10,6 +10,7 @@ import { downloadFile } from './download.js';
 import { defaultChoice, readNumber } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
+import { Trails } from './trails.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -61,6 +62,7 @@ export function startWorld(api) {
   let lastPolicyStep = 0; // when the running policy last stepped (performance.now())
   let policyTimer = null; // the Run-policy loop, while running
   let seed = 1; // the episode seed in force (the seed field's last valid value)
+  const trails = new Trails(); // the agent's path now and before the last change
 
   const frame = document.createElement('canvas');
   [frame.width, frame.height] = state.camera_size;
@@ -115,6 +117,8 @@ export function startWorld(api) {
     }
     for (const a of state.areas) drawArea(g, t, a, a.colour);
     for (const l of state.landmarks) drawLandmark(g, t, l);
+    trails.draw(g, t.toCanvas, state.colours.agent);
+    map.dataset.trails = String(trails.count());
     drawAgent(g, t);
   }
 
@@ -312,6 +316,7 @@ export function startWorld(api) {
   function render() {
     dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
     dispatchEvent(new CustomEvent('siams-link'));
+    trails.observe(state);
     drawMap();
     drawCamera();
     drawTrace($('world-trace'), state.trace);
@@ -571,6 +576,10 @@ export function startWorld(api) {
   $('world-reset').addEventListener('click', () => guard(() => apply(world.reset(seed))));
   seedInput.addEventListener('change', () => guard(changeSeed));
   $('world-autopilot').addEventListener('click', () => guard(() => apply(world.autopilot())));
+  $('world-trails-clear').addEventListener('click', () => guard(() => {
+    trails.clear();
+    drawMap();
+  }));
   $('world-paper-ranges').addEventListener('change', (event) => guard(() => {
     apply(world.set_paper_ranges(event.target.checked));
   }));
@@ -594,6 +603,8 @@ export function startWorld(api) {
     state: () => state,
     cameraChecksum: () => world.camera_checksum(),
     toCanvas: (x, y) => transform().toCanvas(x, y),
+    /** The map's trails: the path now and the earlier ones, as `[x, y]` floor points. */
+    trails: () => ({ current: trails.current, earlier: trails.earlier }),
     /** The proposition whose sphere is under CSS pixel (x, y) of the 3D view, or null. */
     pickArm: (x, y) => (arm ? arm.view.pick(world, x, y) ?? null : null),
     /** The policy driving the agent ({method, obs, scenario}), or null. */
