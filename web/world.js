@@ -1,7 +1,7 @@
 // The world view: the navigation room or the arm task of crates/env, played by keyboard, with
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
-// draws the agent's trails (trails.js), drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
+// draws the agent's trails (trails.js) and the policy's value map (value-overlay.js), drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
 // — or with the training panel's latest (`siams-policy` events), and announces a change of
 // scenario as `siams-scenario` and the policy that drives the agent as `siams-agent`.
 
@@ -11,6 +11,7 @@ import { defaultChoice, readNumber } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
 import { Trails } from './trails.js';
+import { ValueOverlay } from './value-overlay.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -63,6 +64,15 @@ export function startWorld(api) {
   let policyTimer = null; // the Run-policy loop, while running
   let seed = 1; // the episode seed in force (the seed field's last valid value)
   const trails = new Trails(); // the agent's path now and before the last change
+  let policySerial = 0; // counts the policies attached, so the value map knows a new one
+  const values = new ValueOverlay({
+    compute: (cells) => guard(() => world.value_map(cells)),
+    redraw: () => drawMap(),
+    note: (text) => {
+      $('world-value-note').textContent = text;
+      $('world-value-note').hidden = !text;
+    },
+  });
 
   const frame = document.createElement('canvas');
   [frame.width, frame.height] = state.camera_size;
@@ -110,6 +120,7 @@ export function startWorld(api) {
     const [fx, fy] = t.toCanvas(x0, y1);
     g.fillStyle = state.colours.floor;
     g.fillRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
+    values.draw(g, t.toCanvas, t.scale);
     if (state.colours.wall) {
       g.strokeStyle = state.colours.wall;
       g.lineWidth = 4;
@@ -317,6 +328,7 @@ export function startWorld(api) {
     dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
     dispatchEvent(new CustomEvent('siams-link'));
     trails.observe(state);
+    values.update(state, policyInfo);
     drawMap();
     drawCamera();
     drawTrace($('world-trace'), state.trace);
@@ -383,7 +395,7 @@ export function startWorld(api) {
 
   function usePolicy(bytes, origin) {
     const result = world.set_policy(bytes, seed);
-    policyInfo = result.ok ? result : null;
+    policyInfo = result.ok ? { ...result, serial: (policySerial += 1) } : null;
     if (result.ok) {
       const { label, about } = describePolicy(result, origin);
       showPolicy(label, about);
@@ -576,6 +588,10 @@ export function startWorld(api) {
   $('world-reset').addEventListener('click', () => guard(() => apply(world.reset(seed))));
   seedInput.addEventListener('change', () => guard(changeSeed));
   $('world-autopilot').addEventListener('click', () => guard(() => apply(world.autopilot())));
+  $('world-value-map').addEventListener('change', (event) => guard(() => {
+    values.setEnabled(event.target.checked, state, policyInfo);
+    drawMap();
+  }));
   $('world-trails-clear').addEventListener('click', () => guard(() => {
     trails.clear();
     drawMap();
@@ -605,6 +621,8 @@ export function startWorld(api) {
     toCanvas: (x, y) => transform().toCanvas(x, y),
     /** The map's trails: the path now and the earlier ones, as `[x, y]` floor points. */
     trails: () => ({ current: trails.current, earlier: trails.earlier }),
+    /** The value overlay's map now (null while off or not computed yet). */
+    valueMap: () => values.map,
     /** The proposition whose sphere is under CSS pixel (x, y) of the 3D view, or null. */
     pickArm: (x, y) => (arm ? arm.view.pick(world, x, y) ?? null : null),
     /** The policy driving the agent ({method, obs, scenario}), or null. */

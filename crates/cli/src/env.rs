@@ -79,7 +79,7 @@ pub fn render(request: &RenderRequest<'_>, out: &mut dyn Write) -> Result<()> {
 
 /// `scenario`'s task environment with `formula` (if given) and the specs `specs` fix, not yet
 /// reset: what `env render` and `env obs` show. A bad formula or spec is an error naming it.
-fn task_env(
+pub(crate) fn task_env(
     scenario: Scenario,
     obs: ObsMode,
     formula: Option<&str>,

@@ -37,6 +37,7 @@ mod sweep;
 mod table;
 mod trace;
 mod train;
+mod value_map;
 
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -92,6 +93,15 @@ enum Command {
     Plot(PlotArgs),
     /// The paper's Fig. 6: a checkpoint's state and task embeddings over its rollouts, by PCA.
     Embed(EmbedArgs),
+    /// What a policy makes of each place: the critic's value over the floor for a task and
+    /// specs, the best of the world's headings at each cell (the page's value overlay).
+    ///
+    /// At each cell's centre the agent is put facing each heading (12 in the rooms, one for
+    /// the arm's end effector, at its height after the reset) and the policy reads the
+    /// observation it would have there. Writes the figure (.png or .svg) and, with --json, the
+    /// whole map; prints one JSON line: `{"scenario", "formula", "columns", "rows", "headings",
+    /// "lowest", "highest", "best", "out", "json"}`.
+    ValueMap(ValueMapArgs),
     /// Measure how fast parts of siams run.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -302,6 +312,32 @@ struct EmbedArgs {
     /// Where embed.csv, embed.json, fig6a and fig6b go.
     #[arg(long)]
     out: PathBuf,
+}
+
+/// The arguments of `siams value-map`.
+#[derive(Debug, Args)]
+struct ValueMapArgs {
+    /// The checkpoint (a run folder's checkpoint.bin) or a policy file.
+    #[arg(long)]
+    checkpoint: PathBuf,
+    /// The task formula.
+    #[arg(long, allow_hyphen_values = true)]
+    formula: String,
+    /// The specs fixed by --spec and --specs (the others keep the world's defaults).
+    #[command(flatten)]
+    specs: specs::SpecArgs,
+    /// The reset seed (the arm's end-effector height; the rooms have no other state).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Cells along each side of the grid (1 to 64).
+    #[arg(long, default_value_t = 20)]
+    cells: usize,
+    /// The figure to write: a .png or .svg file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the whole map (every cell's value, heading and action) as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
 }
 
 /// The arguments of `siams table`.
@@ -589,6 +625,18 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         Command::Train(args) => run_train(args, out),
         Command::ProbeDevice { device } => device.probe_here(),
         Command::Plot(args) => plot::plot(&args.runs, &args.out, out),
+        Command::ValueMap(args) => value_map::value_map(
+            &value_map::ValueMapRequest {
+                checkpoint: &args.checkpoint,
+                formula: &args.formula,
+                specs: &args.specs,
+                seed: args.seed,
+                cells: args.cells,
+                out: &args.out,
+                json: args.json.as_deref(),
+            },
+            out,
+        ),
         Command::Embed(args) => embed::embed(
             &embed::EmbedRequest {
                 checkpoint: args.checkpoint,

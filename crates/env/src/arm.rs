@@ -314,6 +314,34 @@ impl World for ArmWorld {
         Action::Continuous((delta / scale).to_array())
     }
 
+    fn map_headings(&self) -> usize {
+        1
+    }
+
+    fn map_arrow(&self, _heading: f32, action: &Action) -> Vec2 {
+        match action {
+            Action::Continuous(d) => {
+                let v = Vec2::new(d[0], d[1]);
+                if v.length() > 1.0 { v.normalize() } else { v }
+            }
+            Action::Discrete(_) => Vec2::ZERO,
+        }
+    }
+
+    fn floor_pose(&self) -> (Vec2, f32) {
+        (self.position.truncate(), 0.0)
+    }
+
+    fn place_on_floor(&mut self, at: Vec2, _heading: f32) -> bool {
+        let inside = |v: f32, lo: f32, hi: f32| (lo..=hi).contains(&v);
+        if !inside(at.x, WORKSPACE_MIN.x, WORKSPACE_MAX.x)
+            || !inside(at.y, WORKSPACE_MIN.y, WORKSPACE_MAX.y)
+        {
+            return false;
+        }
+        self.place(at.extend(self.position.z))
+    }
+
     /// The arm state, in metres unless noted: the end-effector and each object's anchor.
     /// Nothing in it depends on a mapping specification or on the task.
     ///

@@ -398,6 +398,28 @@ impl World for NavWorld {
         scripted_step(self.position, self.heading, target, |p| self.blocked(p))
     }
 
+    fn map_headings(&self) -> usize {
+        (360.0 / TURN_STEP_DEG) as usize
+    }
+
+    fn map_arrow(&self, heading: f32, action: &Action) -> Vec2 {
+        let turn = TURN_STEP_DEG.to_radians();
+        let (after, length) = match action {
+            Action::Discrete(0) => (heading + turn, 0.5),
+            Action::Discrete(1) => (heading - turn, 0.5),
+            _ => (heading, 1.0),
+        };
+        Vec2::new(libm::cosf(after), libm::sinf(after)) * length
+    }
+
+    fn floor_pose(&self) -> (Vec2, f32) {
+        (self.position, self.heading)
+    }
+
+    fn place_on_floor(&mut self, at: Vec2, heading: f32) -> bool {
+        self.place(at, heading)
+    }
+
     /// The navigation state: the agent's absolute pose and every landmark in every direction
     /// (not only those in the camera's 75° view), egocentric and scaled to about `[-1, 1]`. Nothing in it depends on a mapping specification or on the task.
     ///

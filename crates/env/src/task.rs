@@ -12,6 +12,7 @@
 //! world's start pose, the task (when a curriculum supplies tasks) and the specs (when specs are
 //! sampled), so a seed fixes the whole episode.
 
+use glam::Vec2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -453,6 +454,39 @@ impl TaskEnv {
     pub fn write_state(&self, out: &mut Vec<f32>) {
         out.resize(self.world.state_len(), 0.0);
         self.world.write_state(out);
+    }
+
+    /// The headings a value map considers at each floor point ([`World::map_headings`]).
+    pub fn map_headings(&self) -> usize {
+        self.world.map_headings()
+    }
+
+    /// The arrow a value map draws for `action` taken facing `heading` ([`World::map_arrow`]).
+    pub fn map_arrow(&self, heading: f32, action: &Action) -> Vec2 {
+        self.world.map_arrow(heading, action)
+    }
+
+    /// Runs `probe` with the agent put at floor point `at` facing `heading` (see
+    /// [`World::place_on_floor`]), the rest of the world, the task, the specs and the episode
+    /// as they are, then puts the agent back and restores the observation; `None` where the
+    /// agent does not fit there. The value map reads the observation the policy would have
+    /// there with it ([`TaskEnv::camera_image`], [`TaskEnv::write_state`]); nothing else in
+    /// the episode changes (its steps, the true symbols, the formula).
+    pub fn with_agent_at<R>(
+        &mut self,
+        at: Vec2,
+        heading: f32,
+        probe: impl FnOnce(&mut TaskEnv) -> R,
+    ) -> Option<R> {
+        let (home, home_heading) = self.world.floor_pose();
+        if !self.world.place_on_floor(at, heading) {
+            return None;
+        }
+        let out = probe(self);
+        let back = self.world.place_on_floor(home, home_heading);
+        debug_assert!(back, "the agent fits where it was");
+        self.observe();
+        Some(out)
     }
 
     /// Whether a prop is one of the scenario's, by name.

@@ -3,7 +3,7 @@
 //! A world knows where its symbols' anchors are and how the agent moves; the taskable wrapper
 //! ([`crate::TaskEnv`]) adds the formula, the mapping specifications and the reward.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rand_chacha::ChaCha8Rng;
 use siams_render::{Camera, Scene, TopView};
 use siams_spec::{Anchor, Pose, SpecKind, SymbolSpec};
@@ -84,6 +84,20 @@ pub trait World: Send {
     /// that check every symbol is reachable. It reads the pose and the obstacles, never the
     /// formula.
     fn scripted_action(&self, target: &Target) -> Action;
+    /// The headings a value map considers at each floor point: the navigation agent's 12
+    /// (every 30° turn step); the arm's end effector has no heading, so 1.
+    fn map_headings(&self) -> usize;
+    /// The arrow a value map draws for `action` taken facing `heading`: the direction it
+    /// takes the agent on the floor, at most 1 long (the rooms: along the heading after the
+    /// action, 1 for a step forward and ½ for a turn; the arm: the end effector's (dx, dy)).
+    fn map_arrow(&self, heading: f32, action: &Action) -> Vec2;
+    /// The agent's floor point and heading now (the arm: the end effector's x and y, heading 0).
+    fn floor_pose(&self) -> (Vec2, f32);
+    /// Puts the agent at floor point `at` facing `heading` (the arm: its end effector above
+    /// `at` at its height now; the heading ignored); returns whether it is there (false, and
+    /// nothing moved, where the agent does not fit: inside a box or a wall, outside the arm's
+    /// workspace).
+    fn place_on_floor(&mut self, at: Vec2, heading: f32) -> bool;
 }
 
 /// The index of `symbol` among the world's symbols.

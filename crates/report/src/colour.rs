@@ -1,5 +1,6 @@
-//! Colours: the categorical palette and the continuous codes of the scatter figures. Plain
-//! data, no drawing: the page colours its own Fig. 6 with the same rules as the CLI's files.
+//! Colours: the categorical palette, the continuous codes of the scatter figures and the value
+//! map's ramp. Plain data, no drawing: the page colours its own Fig. 6 and value overlay with
+//! the same rules as the CLI's files.
 
 use serde::{Deserialize, Serialize};
 
@@ -76,9 +77,54 @@ pub fn hue_ramp(position: f64, brightness: f64) -> Result<Rgb, ReportError> {
     hue_brightness(position.clamp(0.0, 1.0) * RAMP_HUE_SPAN, brightness)
 }
 
+/// Viridis at nine evenly spaced points (matplotlib's sequential map: dark violet to yellow,
+/// brightness rising steadily, readable in grey and by most colour-blind readers).
+const VIRIDIS: [Rgb; 9] = [
+    Rgb(68, 1, 84),
+    Rgb(71, 45, 123),
+    Rgb(59, 82, 139),
+    Rgb(44, 114, 142),
+    Rgb(33, 145, 140),
+    Rgb(40, 174, 128),
+    Rgb(94, 201, 98),
+    Rgb(173, 220, 48),
+    Rgb(253, 231, 37),
+];
+
+/// The value map's colour of `position` in `[0, 1]` (clamped; the lowest value of a map at 0,
+/// its highest at 1): viridis, linearly between its nine points. Errors on a non-finite
+/// argument.
+pub fn value_ramp(position: f64) -> Result<Rgb, ReportError> {
+    check_finite(|| "value_ramp position".into(), [position])?;
+    let x = position.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    let mix = |p: u8, q: u8| (p as f64 + (q as f64 - p as f64) * f).round() as u8;
+    Ok(Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_value_ramp_is_viridis_from_dark_to_bright() {
+        assert_eq!(value_ramp(0.0).unwrap(), Rgb(68, 1, 84));
+        assert_eq!(value_ramp(1.0).unwrap(), Rgb(253, 231, 37));
+        assert_eq!(value_ramp(0.5).unwrap(), Rgb(33, 145, 140));
+        assert_eq!(value_ramp(-1.0).unwrap(), value_ramp(0.0).unwrap());
+        assert_eq!(value_ramp(0.0625).unwrap(), Rgb(70, 23, 104));
+        let brightness = |c: Rgb| 299 * c.0 as u32 + 587 * c.1 as u32 + 114 * c.2 as u32;
+        let steps: Vec<u32> = (0..=20)
+            .map(|i| brightness(value_ramp(i as f64 / 20.0).unwrap()))
+            .collect();
+        assert!(
+            steps.windows(2).all(|w| w[0] < w[1]),
+            "brighter all the way: {steps:?}"
+        );
+        assert!(value_ramp(f64::NAN).is_err());
+    }
 
     #[test]
     fn hue_brightness_is_hsv_with_a_brightness_floor() {

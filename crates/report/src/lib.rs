@@ -58,12 +58,12 @@ pub mod figures;
 pub mod pca;
 pub mod stats;
 
-pub use colour::{PALETTE, Rgb, hue_brightness, hue_ramp, palette};
+pub use colour::{PALETTE, Rgb, hue_brightness, hue_ramp, palette, value_ramp};
 pub use error::ReportError;
 #[cfg(feature = "figures")]
 pub use figures::{
-    CurvePoint, Curves, Figure, Heatmap, HeatmapLevel, PointColour, Scatter3, ScatterPlane,
-    ScatterPoint, Series, categorical,
+    CurvePoint, Curves, FieldDisc, FieldLandmark, Figure, Heatmap, HeatmapLevel, PointColour,
+    Scatter3, ScatterPlane, ScatterPoint, Series, ValueField, categorical,
 };
 pub use pca::Pca;
 pub use stats::{SuccessCounts, Summary, WelchTest, pooled_episode_test, stars, welch_t_test};

@@ -19,14 +19,14 @@ use crate::{TrainConfig, TrainError};
 
 /// A checkpoint's policy, ready to act in environments of its world and scenario.
 pub struct Agent {
-    config: TrainConfig,
+    pub(crate) config: TrainConfig,
     about: PolicyAbout,
-    model: ActorCritic,
-    space: TaskSpace,
-    device: Device,
+    pub(crate) model: ActorCritic,
+    pub(crate) space: TaskSpace,
+    pub(crate) device: Device,
     rng: ChaCha8Rng,
     greedy: bool,
-    states: Vec<f32>,
+    pub(crate) states: Vec<f32>,
 }
 
 impl Agent {
@@ -119,6 +119,15 @@ impl Agent {
         let rows = crate::rollout::read_floats(vec![embedding.flatten::<1>(0, 1)]).await?;
         let action = env.action_space().clip(&actions.action(0));
         Ok((action, rows.into_iter().next().unwrap_or_default()))
+    }
+
+    /// The critic's value of `env`'s current state for its task and specs now (the value map
+    /// computes it over the floor: [`Agent::value_map`]).
+    pub async fn value(&mut self, env: &mut TaskEnv) -> Result<f32, TrainError> {
+        let input = self.input(env)?;
+        let out = self.model.forward(&input)?;
+        let read = crate::rollout::read_floats(vec![out.value]).await?;
+        Ok(read[0][0])
     }
 
     /// The policy's input for `env`'s current state, after [`Agent::check`].

@@ -91,6 +91,9 @@ pub enum TrainError {
         /// What turned non-finite (`policy_loss`, `the policy's parameters`, …).
         what: &'static str,
     },
+    /// A value map that cannot be drawn (a grid out of range).
+    #[error("value map: {0}")]
+    ValueMap(String),
     /// Reading or writing a checkpoint file failed.
     #[error("checkpoint file `{path}`: {message}")]
     Io {

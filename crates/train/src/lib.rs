@@ -88,6 +88,7 @@ mod rollout;
 pub mod shards;
 mod test_sample;
 mod trainer;
+mod value_map;
 mod weights;
 
 pub use agent::Agent;
@@ -116,6 +117,7 @@ pub use shards::{ShardFuture, ShardPool, ShardWorker};
 /// project's one).
 pub use siams_render::checksum as fnv1a64;
 pub use trainer::{TEST_STREAM, Trainer, UpdateMetrics};
+pub use value_map::{MAX_VALUE_CELLS, ValueCell, ValueGrid, ValueMap};
 
 #[cfg(test)]
 mod policy_tests;

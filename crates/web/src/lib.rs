@@ -356,6 +356,13 @@ impl WorldView {
         result_js(self.session.policy_step())
     }
 
+    /// The loaded policy's value map over `cells` × `cells` of the world now: `{ok: true, min,
+    /// max, grid, headings, formula, cells: [{x, y, value, heading_deg, action, mean, arrow}],
+    /// lowest, highest, colours}` or `{ok: false, error}`.
+    pub fn value_map(&mut self, cells: u32) -> JsValue {
+        result_js(self.session.value_map(cells as usize))
+    }
+
     /// FNV-1a 64 of the camera image's RGB bytes (16 hex digits).
     pub fn camera_checksum(&mut self) -> String {
         self.session.camera_checksum()

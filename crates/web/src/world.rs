@@ -21,7 +21,7 @@ use siams_ltl::Status;
 use siams_policy::Method;
 use siams_render::{OBS_HEIGHT, OBS_WIDTH};
 use siams_spec::{Anchor, AreaRanges, ConeRanges, Pose, Range, SpecRanges, SymbolSpec};
-use siams_train::{Agent, PolicyAbout, now_or_never};
+use siams_train::{Agent, PolicyAbout, ValueGrid, ValueMap, now_or_never};
 
 use crate::presentation::{
     MapColours, SpecField, area_colour, drive_keys, key_help, map_colours, spec_fields,
@@ -157,6 +157,17 @@ pub struct WorldState {
     pub ranges: SpecRanges,
     /// Whether those are the paper's ranges.
     pub paper_ranges: bool,
+}
+
+/// A value map for the page's overlay: the map, and each cell's CSS colour (`null` where it
+/// has no value), the same ramp as `siams value-map`'s figure.
+#[derive(Clone, Debug, Serialize)]
+pub struct ValueOverlay {
+    /// The map.
+    #[serde(flatten)]
+    pub map: ValueMap,
+    /// Each cell's colour, as the cells are ordered.
+    pub colours: Vec<Option<String>>,
 }
 
 /// The policy a [`WorldSession`] drives the agent with.
@@ -332,6 +343,36 @@ impl WorldSession {
             .ok_or("the policy's device needs asynchronous reads")?
             .map_err(|e| e.to_string())?;
         self.step(action)
+    }
+
+    /// The loaded policy's value map of the world now — its task as progressed, its specs —
+    /// over `cells` × `cells` ([`Agent::value_map`], what `siams value-map` draws), with each
+    /// cell's colour on the value ramp; an error when no policy is loaded or `cells` is out of
+    /// range. The episode is left as it was.
+    pub fn value_map(&mut self, cells: usize) -> Result<ValueOverlay, String> {
+        let agent = self
+            .agent
+            .as_mut()
+            .ok_or("no policy is loaded: train one, or load a checkpoint")?;
+        let map = now_or_never(agent.value_map(&mut self.env, ValueGrid::square(cells)))
+            .ok_or("the policy's device needs asynchronous reads")?
+            .map_err(|e| e.to_string())?;
+        let colours = map
+            .cells
+            .iter()
+            .map(|c| {
+                let (value, lo, hi) = (c.value?, map.lowest?, map.highest?);
+                let t = if hi > lo {
+                    (value - lo) / (hi - lo)
+                } else {
+                    1.0
+                };
+                siams_report::value_ramp(f64::from(t))
+                    .ok()
+                    .map(|rgb| rgb.hex())
+            })
+            .collect();
+        Ok(ValueOverlay { map, colours })
     }
 
     /// Sets `proposition`'s spec (from the fields or a drag); an invalid spec is an error naming

@@ -328,3 +328,66 @@ fn a_policy_of_another_world_or_a_bad_file_is_refused_and_the_old_one_stays() {
     assert!(!err.is_empty());
     assert!(s.policy_step().is_ok(), "the first policy stays");
 }
+
+/// The value map the browser tests compare the page's with (tests/browser/fixtures), as
+/// `siams value-map` computed it natively.
+const VALUE_MAP: &str = include_str!("../../../tests/browser/fixtures/value-map-nav1.json");
+
+/// The shipped nav1 agent.
+const NAV1: &[u8] = include_bytes!("../../../web/policies/nav1.bin");
+
+#[test]
+fn the_value_overlay_is_the_native_value_map_with_its_colours() {
+    let f: Value = serde_json::from_str(VALUE_MAP).unwrap();
+    let mut s = WorldSession::new(f["scenario"].as_str().unwrap()).unwrap();
+    assert!(s.value_map(20).is_err(), "no policy loaded yet");
+    s.set_policy(NAV1, 0).unwrap();
+    s.set_formula(f["formula"].as_str().unwrap()).unwrap();
+    let spec = &f["spec"];
+    let area = AreaSpec {
+        d: spec["d"].as_f64().unwrap() as f32,
+        theta_deg: spec["theta_deg"].as_f64().unwrap() as f32,
+        r_d: spec["r_d"].as_f64().unwrap() as f32,
+    };
+    s.set_spec(
+        spec["proposition"].as_str().unwrap(),
+        SymbolSpec::Area(area),
+    )
+    .unwrap();
+    s.reset(f["seed"].as_u64().unwrap());
+    let before = s.state();
+    let overlay = s.value_map(f["cells"].as_u64().unwrap() as usize).unwrap();
+    assert_eq!(
+        serde_json::to_value(s.state()).unwrap(),
+        serde_json::to_value(before).unwrap()
+    );
+    let cells = f["map"]["cells"].as_array().unwrap();
+    assert_eq!(overlay.map.cells.len(), cells.len());
+    for (got, want) in overlay.map.cells.iter().zip(cells) {
+        match (got.value, want["value"].as_f64()) {
+            (Some(g), Some(w)) => assert!(
+                (f64::from(g) - w).abs() < 1e-5,
+                "{g} vs {w} at ({}, {})",
+                got.x,
+                got.y
+            ),
+            (g, w) => assert_eq!(g.is_some(), w.is_some(), "at ({}, {})", got.x, got.y),
+        }
+        assert_eq!(
+            got.heading_deg,
+            want["heading_deg"].as_f64().map(|h| h as f32)
+        );
+    }
+    // The colours run along the value ramp from the lowest cell to the highest.
+    let (lo, hi) = (overlay.map.lowest.unwrap(), overlay.map.highest.unwrap());
+    for (cell, colour) in overlay.map.cells.iter().zip(&overlay.colours) {
+        assert_eq!(cell.value.is_some(), colour.is_some());
+        if cell.value == Some(lo) {
+            assert_eq!(colour.as_deref(), Some("#440154"));
+        }
+        if cell.value == Some(hi) {
+            assert_eq!(colour.as_deref(), Some("#fde725"));
+        }
+    }
+    assert!(s.value_map(0).unwrap_err().contains("value map: 0 columns"));
+}

@@ -1,5 +1,6 @@
 //! The paper's figures as PNG and SVG files: the curriculum heatmap ([`Heatmap`], Fig. 5),
-//! learning curves ([`Curves`]) and the embedding scatter ([`Scatter3`], Fig. 6).
+//! learning curves ([`Curves`]), the embedding scatter ([`Scatter3`], Fig. 6) and the value
+//! map ([`ValueField`]).
 //!
 //! Every figure implements [`Figure`]: [`Figure::validate`] checks the data, and
 //! [`Figure::write_png`], [`Figure::write_svg`] and [`Figure::write`] (both, from one path stem)
@@ -20,10 +21,12 @@ use crate::error::ReportError;
 mod curves;
 mod heatmap;
 mod scatter;
+mod value_field;
 
 pub use curves::{CurvePoint, Curves, Series};
 pub use heatmap::{Heatmap, HeatmapLevel, MAX_LABELLED_ROWS};
 pub use scatter::{PITCH, PointColour, Scatter3, ScatterPlane, ScatterPoint, YAW, categorical};
+pub use value_field::{FieldDisc, FieldLandmark, ValueField};
 
 /// The smallest and largest width or height, in pixels, a figure may be drawn at.
 pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 120..=10_000;
