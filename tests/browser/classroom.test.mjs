@@ -4,9 +4,13 @@
 // presentation mode, the section links, and a phone's width.
 
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { after, before, test } from 'node:test';
 
 import { SHOW_MS, dragArea, launch, openPage } from './harness.mjs';
+
+/** The value map `siams value-map` computed natively (its command is in the file). */
+const VALUE_MAP = JSON.parse(readFileSync(new URL('./fixtures/value-map-nav1.json', import.meta.url), 'utf8'));
 
 let browser;
 
@@ -144,8 +148,11 @@ test('present=1 shows only the world and the lessons, larger; the button leaves 
 test('the section links scroll to their card and leave the address alone', async () => {
   const { page, errors } = await openPage(browser, { hash: '#f=F%20check_letter_left&s=nav1' });
   await page.setViewportSize({ width: 1366, height: 768 });
+  // The page writes its whole state into the address soon after arrival: read it after that.
+  await page.waitForFunction(() => location.hash.includes('seed='), null, { timeout: SHOW_MS });
   const hash = await page.evaluate(() => location.hash);
   await page.getByTestId('sections').getByText('Training').click();
+  await page.waitForTimeout(400); // longer than the page's address writes are delayed
   const top = await page.locator('#train').evaluate((e) => e.getBoundingClientRect().top);
   assert.ok(Math.abs(top) < 2, `the training card is at the top (${top})`);
   assert.equal(await page.evaluate(() => document.activeElement.id), 'train-heading');
@@ -168,6 +175,40 @@ test('on a phone (390 px) the world comes first and nothing scrolls sideways', a
   await page.setViewportSize({ width: 844, height: 390 });
   await page.waitForTimeout(300);
   assert.equal(await page.getByTestId('panic-banner').isVisible(), false);
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+test('the value overlay is the native value map, and moves when the area is dragged', async () => {
+  const f = VALUE_MAP;
+  const spec = `${f.spec.d},${f.spec.theta_deg},${f.spec.r_d}`;
+  const hash = `#f=${encodeURIComponent(f.formula)}&s=${f.scenario}&seed=${f.seed}&spec.${f.spec.proposition}=${spec}`;
+  const { page, errors } = await openPage(browser, { hash });
+  await page.setViewportSize({ width: 1366, height: 768 });
+  await page.waitForFunction(() => window.siamsWorld.policy() !== null, null, { timeout: SHOW_MS * 6 });
+  await page.getByTestId('world-value-map').check();
+  await page.waitForFunction(() => window.siamsWorld.valueMap() !== null, null, { timeout: SHOW_MS * 6 });
+  const map = await page.evaluate(() => window.siamsWorld.valueMap());
+  assert.equal(map.cells.length, f.map.cells.length);
+  map.cells.forEach((cell, i) => {
+    const want = f.map.cells[i];
+    assert.equal(cell.value === null, want.value === null, `cell ${i}`);
+    if (cell.value !== null) assert.ok(Math.abs(cell.value - want.value) < 1e-5, `cell ${i}: ${cell.value} vs ${want.value}`);
+    assert.equal(cell.heading_deg, want.heading_deg, `cell ${i}`);
+  });
+  assert.match(await page.getByTestId('world-value-note').textContent(), /best of 12 headings/);
+  const best = (m) => m.cells.reduce((a, c) => (c.value !== null && (a === null || c.value > a.value) ? c : a), null);
+  const before = best(map);
+  // Dragging the disc elsewhere moves the bright place with it.
+  await dragArea(page, f.spec.proposition, [2.5, 7]);
+  await page.waitForFunction((b) => {
+    const m = window.siamsWorld.valueMap();
+    return m && m.cells.some((c, i) => c.value !== null && Math.abs(c.value - b[i]) > 1e-3);
+  }, map.cells.map((c) => c.value), { timeout: SHOW_MS * 2 });
+  const after = best(await page.evaluate(() => window.siamsWorld.valueMap()));
+  assert.ok(Math.hypot(after.x - before.x, after.y - before.y) > 1.5, `best place ${JSON.stringify(before)} → ${JSON.stringify(after)}`);
+  await page.getByTestId('world-value-map').uncheck();
+  assert.equal(await page.evaluate(() => window.siamsWorld.valueMap()), null);
   assert.deepEqual(errors, []);
   await page.close();
 });

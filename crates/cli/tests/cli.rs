@@ -1328,3 +1328,97 @@ fn out_never_writes_over_an_input_a_link_a_node_or_a_folder() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn value_map_draws_the_critic_over_the_floor_and_writes_the_fixture_map() {
+    let dir = std::env::temp_dir().join(format!("siams-value-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (png, map) = (dir.join("map.png"), dir.join("map.json"));
+    let nav1 = concat!(env!("CARGO_MANIFEST_DIR"), "/../../web/policies/nav1.bin");
+    let line = json(&[
+        "value-map",
+        "--checkpoint",
+        nav1,
+        "--formula",
+        "F check_letter_left",
+        "--spec",
+        "check_letter_left=3,-45,1",
+        "--cells",
+        "20",
+        "--out",
+        png.to_str().unwrap(),
+        "--json",
+        map.to_str().unwrap(),
+    ]);
+    assert_eq!(line["scenario"], "nav1");
+    assert_eq!(
+        (line["columns"].as_u64(), line["headings"].as_u64()),
+        (Some(20), Some(12))
+    );
+    let (w, h, _) = read_png(&png);
+    assert!(w >= 400 && h >= 300, "{w}×{h}");
+    // The page's fixture is this command's map: regenerate it with the fixture's own command
+    // when the policy or the computation changes.
+    let written: Value = serde_json::from_str(&std::fs::read_to_string(&map).unwrap()).unwrap();
+    let fixture: Value = serde_json::from_str(include_str!(
+        "../../../tests/browser/fixtures/value-map-nav1.json"
+    ))
+    .unwrap();
+    let (got, want) = (
+        written["cells"].as_array().unwrap(),
+        fixture["map"]["cells"].as_array().unwrap(),
+    );
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(want) {
+        match (g["value"].as_f64(), w["value"].as_f64()) {
+            (Some(a), Some(b)) => assert!((a - b).abs() < 1e-5, "{g} vs {w}"),
+            (a, b) => assert_eq!(a.is_some(), b.is_some(), "{g} vs {w}"),
+        }
+    }
+    let svg = dir.join("map.svg");
+    json(&[
+        "value-map",
+        "--checkpoint",
+        nav1,
+        "--formula",
+        "F reach_redbox",
+        "--cells",
+        "4",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("value of F reach_redbox")
+    );
+    let jpg = dir.join("map.jpg");
+    let (png, jpg) = (png.to_str().unwrap(), jpg.to_str().unwrap());
+    for (args, says) in [
+        (
+            ["F check_letter_left", "--cells", "0", "--out", png],
+            "--cells: value map: 0 columns",
+        ),
+        (
+            ["F check_letter_left", "--cells", "3", "--out", jpg],
+            "a .png or .svg file",
+        ),
+        (["F nowhere", "--cells", "3", "--out", png], "`nowhere`"),
+    ] {
+        let mut all = vec!["value-map", "--checkpoint", nav1, "--formula"];
+        all.extend(args);
+        let err = bad_input(&all);
+        assert!(stderr(&err).contains(says), "{all:?}: {}", stderr(&err));
+    }
+    let missing = bad_input(&[
+        "value-map",
+        "--checkpoint",
+        "/nonexistent.bin",
+        "--formula",
+        "F a",
+        "--out",
+        png,
+    ]);
+    assert!(stderr(&missing).contains("/nonexistent.bin"));
+    std::fs::remove_dir_all(&dir).ok();
+}
