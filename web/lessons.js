@@ -45,6 +45,17 @@ const LESSONS = [
       'The agent goes to the blue box and keeps out of the letter\'s disc on the way: entering it would make the task false.']],
   },
   {
+    title: 'Two methods, one map',
+    text: 'The same task and spec for two agents trained alike: SIAMS (yellow), which reads the spec through FiLM, '
+      + 'and Naive (the cyan ring), which gets it beside the state. Drag the disc and watch both follow it. On this '
+      + 'page\'s state observation both succeed; the paper\'s gap between them is on camera images.',
+    links: [['SIAMS and Naive', {
+      f: 'F check_letter_left', s: 'nav1', seed: '5', greedy: '1', run: '1', beside: 'shipped',
+      'spec.check_letter_left': '2,30,1',
+    }, 'Two agents, one task: the yellow one is SIAMS, the cyan ring the shipped Naive agent, each with its own trail. '
+      + 'Drag the disc and both go to it.']],
+  },
+  {
     title: 'Curriculum, or none',
     text: 'Two training setups to run side by side in two tabs: the symbol-number curriculum and none. '
       + 'Watch the heatmap: with the curriculum the one-symbol rows brighten first; without, most stay dark.',

@@ -1,7 +1,8 @@
 // The world view: the navigation room or the arm task of crates/env, played by keyboard, with
 // detectable areas to drag and spec fields to edit. All logic is in the wasm `WorldView`
 // (crates/web/src/world.rs); this module draws its state and forwards the person's input. It
-// draws the agent's trails (trails.js) and the policy's value map (value-overlay.js), drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
+// draws the agent's trails (trails.js), the policy's value map (value-overlay.js) and a second
+// agent beside the first (rival.js), drives the agent with the shipped policy of the scenario (agents.js) — running it on arrival
 // — or with the training panel's latest (`siams-policy` events), and announces a change of
 // scenario as `siams-scenario` and the policy that drives the agent as `siams-agent`.
 
@@ -10,6 +11,7 @@ import { downloadFile } from './download.js';
 import { defaultChoice, readNumber } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
+import { Rival } from './rival.js';
 import { Trails } from './trails.js';
 import { ValueOverlay } from './value-overlay.js';
 
@@ -64,6 +66,7 @@ export function startWorld(api) {
   let policyTimer = null; // the Run-policy loop, while running
   let seed = 1; // the episode seed in force (the seed field's last valid value)
   const trails = new Trails(); // the agent's path now and before the last change
+  const rival = new Rival(api); // a second agent on the same map, when one is chosen
   let policySerial = 0; // counts the policies attached, so the value map knows a new one
   const values = new ValueOverlay({
     compute: (cells) => guard(() => world.value_map(cells)),
@@ -129,6 +132,7 @@ export function startWorld(api) {
     for (const a of state.areas) drawArea(g, t, a, a.colour);
     for (const l of state.landmarks) drawLandmark(g, t, l);
     trails.draw(g, t.toCanvas, state.colours.agent);
+    rival.draw(g, t.toCanvas, t.scale, state.colours.rival);
     map.dataset.trails = String(trails.count());
     drawAgent(g, t);
   }
@@ -328,6 +332,8 @@ export function startWorld(api) {
     dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
     dispatchEvent(new CustomEvent('siams-link'));
     trails.observe(state);
+    guard(() => rival.sync(state));
+    $('world-rival-status').textContent = rival.describe(STATUS_TEXT);
     values.update(state, policyInfo);
     drawMap();
     drawCamera();
@@ -365,8 +371,32 @@ export function startWorld(api) {
     $('world-policy-about').textContent = about;
   }
 
+  /** Gives the second agent the chosen source's policy (none, the shipped one, the panel's). */
+  function attachRival() {
+    const source = $('world-rival').value;
+    const scenario = state.scenario;
+    if (source === 'none') rival.setPolicy(null, '');
+    else if (source === 'panel') rival.setPolicy(panelBytes, 'from the training panel');
+    else {
+      rival.setPolicy(null, '');
+      shippedPolicy(scenario, 'rivals').then(
+        (bytes) => guard(() => {
+          if ($('world-rival').value !== 'shipped' || state.scenario !== scenario) return;
+          if (bytes) rival.setPolicy(bytes, 'shipped');
+          $('world-rival-note').textContent = bytes ? '' : `No second agent is shipped for ${scenario}.`;
+          render();
+        }),
+        (err) => guard(() => { $('world-rival-note').textContent = `The second agent did not load: ${err.message}`; }),
+      );
+    }
+    $('world-rival-note').textContent = source === 'panel' && !panelBytes
+      ? 'None from the panel yet: train one below.' : '';
+    render();
+  }
+
   /** Gives the current view the chosen source's policy; shows what it is, or why not. */
   function attachPolicy() {
+    attachRival();
     if (policySource() === 'panel') {
       if (panelBytes) usePolicy(panelBytes, 'from the training panel');
       else noPolicy('none from the panel yet: train one below, or load a checkpoint');
@@ -405,6 +435,7 @@ export function startWorld(api) {
       announceAgent(null);
     }
     world.set_policy_greedy($('world-policy-greedy').checked);
+    rival.setGreedy($('world-policy-greedy').checked);
     if (!policyInfo) stopPolicy();
     renderPolicyButtons();
   }
@@ -427,13 +458,25 @@ export function startWorld(api) {
     $('world-policy-run').textContent = policyTimer === null ? 'Run policy' : 'Stop policy';
   }
 
+  /**
+   * One step of the view's policy and of the second agent's, each while its episode runs:
+   * the view's result (`current` unchanged when only the second agent moved).
+   */
+  function stepBoth(current) {
+    rival.step();
+    return current.done ? { ok: true, state: current } : world.policy_step();
+  }
+
+  /** Whether the episode is over for the view's agent and the second one. */
+  const bothDone = (current) => current.done && rival.done();
+
   /** One policy step; at the episode's end, a fresh episode after a pause while running. */
   function policyStep() {
-    if (state.done) {
+    if (bothDone(state)) {
       if (policyTimer !== null) apply(world.reset(seed));
       return;
     }
-    apply(world.policy_step());
+    apply(stepBoth(state));
   }
 
   function stopPolicy() {
@@ -455,7 +498,7 @@ export function startWorld(api) {
     }
     let endedAt = null;
     const tick = () => guard(() => {
-      if (state.done) {
+      if (bothDone(state)) {
         endedAt ??= performance.now();
         if (performance.now() - endedAt < 1000) return;
         endedAt = null;
@@ -466,15 +509,15 @@ export function startWorld(api) {
       if (speed.ms !== null && performance.now() - lastPolicyStep < speed.ms) return;
       lastPolicyStep = performance.now();
       if (speed.ms !== null) {
-        apply(world.policy_step());
+        apply(stepBoth(state));
         return;
       }
       // As fast as possible: steps without drawing until the frame's budget is spent.
-      let last = null;
+      let last = { ok: true, state };
       const until = performance.now() + FRAME_BUDGET_MS;
       do {
-        last = world.policy_step();
-      } while (last.ok && !last.state.done && performance.now() < until);
+        last = stepBoth(last.state);
+      } while (last.ok && !bothDone(last.state) && performance.now() < until);
       apply(last);
     });
     policyTimer = setInterval(tick, TICK_MS);
@@ -594,6 +637,7 @@ export function startWorld(api) {
   }));
   $('world-trails-clear').addEventListener('click', () => guard(() => {
     trails.clear();
+    rival.clearTrails();
     drawMap();
   }));
   $('world-paper-ranges').addEventListener('change', (event) => guard(() => {
@@ -606,12 +650,15 @@ export function startWorld(api) {
     if (!panelSeen) $('world-policy-source').value = 'panel';
     panelSeen = true;
     if (policySource() === 'panel') attachPolicy();
+    else if ($('world-rival').value === 'panel') attachRival();
   }));
+  $('world-rival').addEventListener('change', () => guard(attachRival));
   $('world-policy-source').addEventListener('change', () => guard(attachPolicy));
   $('world-policy-run').addEventListener('click', () => guard(runPolicy));
   $('world-policy-step').addEventListener('click', () => guard(policyStep));
   $('world-policy-greedy').addEventListener('change', (event) => guard(() => {
     world.set_policy_greedy(event.target.checked);
+    rival.setGreedy(event.target.checked);
   }));
 
   // For the browser tests and the curious: the state and the camera's checksum.
@@ -623,6 +670,8 @@ export function startWorld(api) {
     trails: () => ({ current: trails.current, earlier: trails.earlier }),
     /** The value overlay's map now (null while off or not computed yet). */
     valueMap: () => values.map,
+    /** The second agent's state and trails, or null when none runs. */
+    rival: () => (rival.active() ? { state: rival.state, trails: { current: rival.trails.current, earlier: rival.trails.earlier }, policy: rival.info } : null),
     /** The proposition whose sphere is under CSS pixel (x, y) of the 3D view, or null. */
     pickArm: (x, y) => (arm ? arm.view.pick(world, x, y) ?? null : null),
     /** The policy driving the agent ({method, obs, scenario}), or null. */
@@ -644,6 +693,7 @@ export function startWorld(api) {
   function linkFields() {
     const fields = [['s', state.scenario], ['seed', String(seed)]];
     if (policySource() !== 'shipped') fields.push(['agent', policySource()]);
+    if ($('world-rival').value !== 'none') fields.push(['beside', $('world-rival').value]);
     if ($('world-policy-speed').value !== 'normal') fields.push(['speed', $('world-policy-speed').value]);
     if ($('world-policy-greedy').checked) fields.push(['greedy', '1']);
     if (policyTimer !== null) fields.push(['run', '1']);
@@ -654,7 +704,6 @@ export function startWorld(api) {
     return fields;
   }
 
-  /** Takes the world's fields of a link (deleting them from `fields`); notes what it could not. */
   /**
    * Puts what a link of the world can name back at the page's defaults (the seed, the agent's
    * source, speed and greedy choice): a link leaves out what was at its default when it was
@@ -664,10 +713,11 @@ export function startWorld(api) {
   function resetLinkFields() {
     seed = Number(seedInput.defaultValue);
     seedInput.value = seedInput.defaultValue;
-    for (const id of ['world-policy-source', 'world-policy-speed']) $(id).value = defaultChoice($(id));
+    for (const id of ['world-policy-source', 'world-policy-speed', 'world-rival']) $(id).value = defaultChoice($(id));
     $('world-policy-greedy').checked = $('world-policy-greedy').defaultChecked;
   }
 
+  /** Takes the world's fields of a link (deleting them from `fields`); notes what it could not. */
   function applyLink(fields) {
     const notes = [];
     const take = (key) => {
@@ -702,7 +752,7 @@ export function startWorld(api) {
         notes.push(`seed = ${JSON.stringify(seedText)} is not a whole number in [0, ${MAX_SEED}]`);
       }
     }
-    for (const [key, options] of [['agent', 'world-policy-source'], ['speed', 'world-policy-speed']]) {
+    for (const [key, options] of [['agent', 'world-policy-source'], ['speed', 'world-policy-speed'], ['beside', 'world-rival']]) {
       const value = take(key);
       if (value === undefined) continue;
       const select = $(options);
@@ -713,6 +763,7 @@ export function startWorld(api) {
     if (greedy !== undefined) {
       $('world-policy-greedy').checked = greedy === '1';
       world.set_policy_greedy(greedy === '1');
+      rival.setGreedy(greedy === '1');
     }
     for (const key of [...fields.keys()].filter((k) => k.startsWith('spec.'))) {
       const text = take(key);

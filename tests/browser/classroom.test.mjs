@@ -212,3 +212,38 @@ test('the value overlay is the native value map, and moves when the area is drag
   assert.deepEqual(errors, []);
   await page.close();
 });
+
+test('a second agent runs beside the first on the same task and specs, with its own trail', async () => {
+  const hash = '#f=F%20check_letter_left&s=nav1&seed=5&greedy=1&beside=shipped';
+  const { page, errors } = await openPage(browser, { hash });
+  await page.setViewportSize({ width: 1366, height: 768 });
+  await page.waitForFunction(() => window.siamsWorld.policy() !== null && window.siamsWorld.rival() !== null, null, { timeout: SHOW_MS * 6 });
+  const rival = () => page.evaluate(() => window.siamsWorld.rival());
+  assert.equal((await rival()).policy.method, 'naive');
+  assert.equal((await page.evaluate(() => window.siamsWorld.policy())).method, 'siams');
+  await policySteps(page, 3);
+  let r = await rival();
+  const me = await page.evaluate(() => window.siamsWorld.state());
+  assert.equal(r.state.steps, 3, 'stepped with the view\'s agent');
+  assert.equal(r.trails.current.length, 4);
+  assert.equal(r.state.seed, me.seed);
+  assert.equal(r.state.task, me.task);
+  assert.match(await page.getByTestId('world-rival-status').textContent(), /naive on state, shipped — step 3/);
+  // A drag moves the second agent's area too; a reset starts both from the same pose.
+  await dragArea(page, 'check_letter_left', [2, 3]);
+  r = await rival();
+  const spec = (s) => s.areas.find((a) => a.proposition === 'check_letter_left').spec;
+  assert.deepEqual(spec(r.state), spec(await page.evaluate(() => window.siamsWorld.state())));
+  await page.getByTestId('world-reset').click();
+  r = await rival();
+  const after = await page.evaluate(() => window.siamsWorld.state());
+  assert.equal(r.state.steps, 0);
+  assert.deepEqual(r.state.agent, after.agent);
+  assert.equal(r.trails.earlier.length, 1, 'the path before the reset stays as a trail');
+  // The link keeps the choice; "No second agent" removes it.
+  await page.waitForFunction(() => location.hash.includes('beside=shipped'), null, { timeout: SHOW_MS });
+  await page.getByTestId('world-rival').selectOption('none');
+  assert.equal(await rival(), null);
+  assert.deepEqual(errors, []);
+  await page.close();
+});

@@ -203,7 +203,13 @@ pub struct MapColours {
     pub wall: Option<String>,
     /// The agent (or end effector).
     pub agent: String,
+    /// The second agent beside it, when the page runs two (a colour no world uses).
+    pub rival: String,
 }
+
+/// The second agent's colour on the map: a cyan that stands out on both floors and from
+/// every detectable area's colour.
+const RIVAL: [u8; 3] = [0, 220, 255];
 
 /// `world`'s map colours.
 pub fn map_colours(world: &str) -> MapColours {
@@ -213,12 +219,14 @@ pub fn map_colours(world: &str) -> MapColours {
             floor: hex(nav::FLOOR),
             wall: Some(hex(nav::WALL)),
             agent: hex(nav::AGENT),
+            rival: hex(RIVAL),
         },
         _ => MapColours {
             background: hex(arm::SKY),
             floor: hex(arm::FLOOR),
             wall: None,
             agent: hex(arm::END_EFFECTOR),
+            rival: hex(RIVAL),
         },
     }
 }
