@@ -6,7 +6,7 @@ import { svgElement as el } from './svg.js';
 
 /** Layout sizes (px). */
 const COLUMN_W = 300;
-const ROW_H = 90;
+const ROW_H = 110;
 const BOX_W = 176;
 const BOX_H = 34;
 const MARGIN = 30;
@@ -21,6 +21,51 @@ const MAX_TEXT = 23;
 const LABEL_AT = [0.5, 0.3, 0.7];
 
 const cut = (s) => (s.length > MAX_TEXT ? `${s.slice(0, MAX_TEXT - 1)}…` : s);
+
+/** A guard's box, from its text (11 px monospace: at most 7 px a character) around (x, y). */
+const GUARD_CHAR_W = 7;
+const GUARD_H = 14;
+
+/**
+ * The offsets a guard tries, nearest first (a row of text up or down counts as much as 48 px
+ * sideways), until its box meets no state and no other guard.
+ */
+const NUDGES = [-6, -5, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6]
+  .flatMap((dy) => [-3, -2, -1, 0, 1, 2, 3].map((dx) => [dx * 48, dy * GUARD_H]))
+  .sort((p, q) => Math.hypot(p[0] / 48, p[1] / GUARD_H) - Math.hypot(q[0] / 48, q[1] / GUARD_H));
+
+function guardBox(x, y, text) {
+  const w = text.length * GUARD_CHAR_W + 4;
+  return { x0: x - w / 2, x1: x + w / 2, y0: y - GUARD_H + 3, y1: y + 3 };
+}
+
+const overlap = (a, b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+
+/** How much of `a` and `b` overlaps (px²). */
+const shared = (a, b) => Math.max(0, Math.min(a.x1, b.x1) - Math.max(a.x0, b.x0))
+  * Math.max(0, Math.min(a.y1, b.y1) - Math.max(a.y0, b.y0));
+
+/**
+ * Moves each guard (in order) to the nearest of `NUDGES` where it overlaps no state box and
+ * no guard placed before it (where every one overlaps, to the one that overlaps least);
+ * returns the boxes of everything drawn.
+ */
+function placeGuards(guards, stateBoxes) {
+  const taken = [...stateBoxes];
+  for (const g of guards) {
+    let best = null;
+    for (const [dx, dy] of NUDGES) {
+      const box = guardBox(g.x + dx, g.y + dy, g.text);
+      const clash = taken.reduce((sum, t) => sum + shared(t, box), 0);
+      if (best === null || clash < best.clash) best = { dx, dy, box, clash };
+      if (clash === 0) break;
+    }
+    g.x += best.dx;
+    g.y += best.dy;
+    taken.push(best.box);
+  }
+  return taken;
+}
 
 /**
  * Draws `view` (a Playground's `automaton()`) into `container`, replacing what was there.
@@ -53,6 +98,7 @@ export function drawAutomaton(container, view) {
   // The guards go over every edge (each with a white halo), under the boxes.
   const guards = el('g', { class: 'guards' });
   const leaving = new Map(); // state → how many of its edges have been drawn
+  const placed = []; // the guards, {x, y, text, guard}, drawn once all are placed
   for (const e of view.edges) {
     const [x1, y1] = centre[e.from];
     const [x2, y2] = centre[e.to];
@@ -82,12 +128,23 @@ export function drawAutomaton(container, view) {
       label = [at(sx, cx, tx), at(sy, cy, ty) - 4];
     }
     g.append(el('path', { d: path, class: 'edge-line', 'marker-end': 'url(#automaton-arrow)' }));
-    const text = el('text', { x: label[0], y: label[1], class: 'edge-guard', 'text-anchor': 'middle', 'data-testid': 'automaton-guard' }, cut(e.guard));
-    text.append(el('title', {}, e.guard));
-    guards.append(text);
+    placed.push({ x: label[0], y: label[1], text: cut(e.guard), guard: e.guard });
     edges.append(g);
   }
+  const stateBoxes = centre.map(([cx, cy]) => ({ x0: cx - BOX_W / 2, x1: cx + BOX_W / 2, y0: cy - BOX_H / 2, y1: cy + BOX_H / 2 }));
+  const drawn = placeGuards(placed, stateBoxes);
+  for (const p of placed) {
+    const text = el('text', { x: p.x, y: p.y, class: 'edge-guard', 'text-anchor': 'middle', 'data-testid': 'automaton-guard' }, p.text);
+    text.append(el('title', {}, p.guard));
+    guards.append(text);
+  }
   svg.append(edges, guards);
+  // A guard moved past the layout's edge widens the picture.
+  const [minX, minY] = [Math.min(0, ...drawn.map((b) => b.x0)), Math.min(0, ...drawn.map((b) => b.y0))];
+  const [maxX, maxY] = [Math.max(width, ...drawn.map((b) => b.x1)), Math.max(height, ...drawn.map((b) => b.y1))];
+  svg.setAttribute('viewBox', `${minX} ${minY} ${maxX - minX} ${maxY - minY}`);
+  svg.setAttribute('width', maxX - minX);
+  svg.setAttribute('height', maxY - minY);
 
   const boxes = view.states.map((s, i) => {
     const [cx, cy] = centre[i];

@@ -9,7 +9,12 @@ const CELL_W = 9;
 const ROW_H = 16;
 const HEADER_H = 16;
 
-const COLOURS = { T: '#2b8a3e', F: '#c92a2a', '.': '#e3e6ea' };
+/** The cells' colours: the page's CSS custom properties, which its legend uses too. */
+function colours() {
+  const css = getComputedStyle(document.documentElement);
+  const read = (name) => css.getPropertyValue(name).trim();
+  return { T: read('--trace-true'), F: read('--trace-false'), '.': read('--trace-pending') };
+}
 
 /** Longest row label drawn in full. */
 const MAX_LABEL = 30;
@@ -20,6 +25,7 @@ export function drawTrace(canvas, trace) {
   canvas.width = LABEL_W + columns * CELL_W + 4;
   canvas.height = HEADER_H + trace.rows.length * ROW_H + 4;
   const g = canvas.getContext('2d');
+  const palette = colours();
   g.fillStyle = '#fff';
   g.fillRect(0, 0, canvas.width, canvas.height);
   g.font = '11px ui-monospace, SFMono-Regular, Menlo, monospace';
@@ -36,7 +42,7 @@ export function drawTrace(canvas, trace) {
     const text = label.length > MAX_LABEL ? `${label.slice(0, MAX_LABEL - 1)}…` : label;
     g.fillText(text, 4, y + ROW_H / 2);
     [...trace.cells[r]].forEach((c, i) => {
-      g.fillStyle = COLOURS[c] ?? COLOURS['.'];
+      g.fillStyle = palette[c] ?? palette['.'];
       g.fillRect(LABEL_W + i * CELL_W, y + 2, CELL_W - 1, ROW_H - 4);
     });
   });

@@ -40,7 +40,7 @@ pub fn test_tools(shell: &Shell) -> Result<()> {
     page_tools(shell)?;
     chromium(shell)?;
     slurm(shell)?;
-    playwright(shell)
+    npm_packages(shell)
 }
 
 /// Adds the rustfmt and clippy components when `cargo fmt` / `cargo clippy` do not run.
@@ -208,20 +208,30 @@ fn apt_packages(
     Ok(())
 }
 
-/// Installs the npm package playwright-core in [`BROWSER_TESTS`] (`npm ci` from the lock file)
-/// when it is missing or not the version `package.json` pins.
-fn playwright(shell: &Shell) -> Result<()> {
+/// The npm packages the browser tests use, each pinned in [`BROWSER_TESTS`]' `package.json`:
+/// Playwright's driver, and axe-core (the accessibility checks).
+const NPM_PACKAGES: [&str; 2] = ["playwright-core", "axe-core"];
+
+/// Installs the browser tests' npm packages in [`BROWSER_TESTS`] (`npm ci` from the lock file)
+/// when one is missing or not the version `package.json` pins.
+fn npm_packages(shell: &Shell) -> Result<()> {
     let dir = shell.root().join(BROWSER_TESTS);
     let manifest_path = dir.join("package.json");
     let manifest = std::fs::read_to_string(&manifest_path)
         .with_context(|| format!("reading {}", manifest_path.display()))?;
-    let wanted = json_string(&manifest, "playwright-core")
-        .with_context(|| format!("{} does not pin playwright-core", manifest_path.display()))?;
-    let installed_path = dir.join("node_modules/playwright-core/package.json");
-    let installed = std::fs::read_to_string(&installed_path)
-        .ok()
-        .and_then(|text| json_string(&text, "version"));
-    if installed.as_deref() == Some(wanted.as_str()) {
+    let mut stale = Vec::new();
+    for package in NPM_PACKAGES {
+        let wanted = json_string(&manifest, package)
+            .with_context(|| format!("{} does not pin {package}", manifest_path.display()))?;
+        let installed_path = dir.join(format!("node_modules/{package}/package.json"));
+        let installed = std::fs::read_to_string(&installed_path)
+            .ok()
+            .and_then(|text| json_string(&text, "version"));
+        if installed.as_deref() != Some(wanted.as_str()) {
+            stale.push(format!("{package} {wanted}"));
+        }
+    }
+    if stale.is_empty() {
         return Ok(());
     }
     if shell.probe("node", &["--version"]).is_none() {
@@ -233,7 +243,7 @@ fn playwright(shell: &Shell) -> Result<()> {
         &["install", "--no-audit", "--no-fund"]
     };
     announce(
-        &format!("playwright-core {wanted}"),
+        &stale.join(", "),
         &format!("npm {} (in {BROWSER_TESTS})", args.join(" ")),
     );
     shell
