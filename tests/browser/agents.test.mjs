@@ -114,7 +114,7 @@ test('the agent runs slowly, or as fast as it goes drawing once a frame', async 
 test('a lesson\'s link sets the page up afresh and sets the agent going', async () => {
   const { page, errors } = await openPage(browser);
   const lessons = page.getByTestId('lesson');
-  assert.equal(await lessons.count(), 5);
+  assert.equal(await lessons.count(), 6);
   const spec = async () => (await worldState(page)).areas.find((a) => a.proposition === 'check_letter_left').spec;
   await page.getByTestId('lesson-link').filter({ hasText: 'area moved' }).click();
   await page.waitForFunction(() => window.siamsWorld.policyRunning() && window.siamsWorld.state().steps >= 2, null, { timeout: 30_000 });

@@ -114,7 +114,7 @@ test('the trace grid shows each part of the task over the episode\'s steps', asy
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     const seen = new Set();
     for (let i = 0; i < d.length; i += 4) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
-    return seen.has(0x2b8a3e) && seen.has(0xc92a2a);
+    return seen.has(0x277f39) && seen.has(0xc92a2a);
   });
   assert.ok(drawn, 'true and false cells are drawn');
   // A reset starts an empty trace.
