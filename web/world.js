@@ -375,6 +375,9 @@ export function startWorld(api) {
   function attachRival() {
     const source = $('world-rival').value;
     const scenario = state.scenario;
+    // Nothing to change: no redraw (an extra one as the page starts, with the arm's WebGPU
+    // view coming up, made headless SwiftShader drop the training worker's WebGPU device).
+    if (source === 'none' && rival.bytes === null) return;
     if (source === 'none') rival.setPolicy(null, '');
     else if (source === 'panel') rival.setPolicy(panelBytes, 'from the training panel');
     else {
