@@ -4,7 +4,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{FONT, Figure, draw_err, format_si, sealed, truncate};
+use super::{FONT, Figure, draw_colour_bar_on, draw_err, format_si, sealed, truncate};
 use crate::error::ReportError;
 
 /// Row labels are drawn only for levels with at most this many tasks.
@@ -255,34 +255,7 @@ impl Heatmap {
 fn draw_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> Result<(), ReportError> {
     let (_, h) = area.dim_in_pixel();
     let (top, rest) = area.split_vertically(h.saturating_sub(40).min(360));
-    let mut chart = ChartBuilder::on(&top)
-        .margin_top(10)
-        .margin_bottom(10)
-        .margin_right(30)
-        .y_label_area_size(40)
-        .caption("success", (FONT, 12))
-        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(5)
-        .y_label_formatter(&|v| format!("{v:.2}"))
-        .label_style((FONT, 11))
-        .draw()
-        .map_err(draw_err)?;
-    let steps = 64;
-    chart
-        .draw_series((0..steps).map(|i| {
-            let lo = f64::from(i) / f64::from(steps);
-            let hi = f64::from(i + 1) / f64::from(steps);
-            Rectangle::new(
-                [(0.0, lo), (1.0, hi)],
-                success_colour(Some((lo + hi) / 2.0)).filled(),
-            )
-        }))
-        .map_err(draw_err)?;
+    draw_colour_bar_on(&top, "success", (0.0, 1.0), |t| Ok(success_colour(Some(t))))?;
     rest.draw(&Rectangle::new([(8, 6), (22, 20)], UNTESTED.filled()))
         .map_err(draw_err)?;
     rest.draw(&Text::new("not tested", (26, 7), (FONT, 11)))

@@ -207,6 +207,47 @@ fn finish(result: Result<(), ReportError>, tmp: &Path, path: &Path) -> Result<()
     }
 }
 
+/// A vertical colour bar on `area`: `caption` above, the axis `lo..hi` on its left with five
+/// labels, and 64 bands coloured by `colour(t)` for `t` from 0 (bottom) to 1 (top).
+fn draw_colour_bar_on<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    caption: &str,
+    (lo, hi): (f64, f64),
+    colour: impl Fn(f64) -> Result<RGBColor, ReportError>,
+) -> Result<(), ReportError> {
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(10)
+        .margin_bottom(10)
+        .margin_right(30)
+        .y_label_area_size(44)
+        .caption(caption, (FONT, 12))
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(5)
+        .y_label_formatter(&|v| format!("{v:.2}"))
+        .label_style((FONT, 11))
+        .draw()
+        .map_err(draw_err)?;
+    const BANDS: u32 = 64;
+    let mut bands = Vec::with_capacity(BANDS as usize);
+    for i in 0..BANDS {
+        let (a, b) = (
+            f64::from(i) / f64::from(BANDS),
+            f64::from(i + 1) / f64::from(BANDS),
+        );
+        bands.push(Rectangle::new(
+            [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+            colour((a + b) / 2.0)?.filled(),
+        ));
+    }
+    chart.draw_series(bands).map_err(draw_err)?;
+    Ok(())
+}
+
 fn draw_err<E: std::fmt::Display>(e: E) -> ReportError {
     ReportError::Draw(e.to_string())
 }

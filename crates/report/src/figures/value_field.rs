@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{FONT, Figure, draw_err, sealed};
+use super::{FONT, Figure, draw_colour_bar_on, draw_err, sealed};
 use crate::colour::value_ramp;
 use crate::error::{ReportError, check_finite};
 
@@ -128,7 +128,7 @@ impl Figure for ValueField {
 
     fn default_size(&self) -> (u32, u32) {
         let aspect = (self.max[1] - self.min[1]) / (self.max[0] - self.min[0]);
-        (640, (540.0 * aspect + 60.0).clamp(240.0, 1600.0) as u32)
+        (700, (540.0 * aspect + 60.0).clamp(240.0, 1600.0) as u32)
     }
 }
 
@@ -136,7 +136,7 @@ impl sealed::Draw for ValueField {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), ReportError> {
         let body = root.titled(&self.title, (FONT, 16)).map_err(draw_err)?;
         let (w, _) = body.dim_in_pixel();
-        let (plot, bar) = body.split_horizontally(w.saturating_sub(90));
+        let (plot, bar) = body.split_horizontally(w.saturating_sub(110));
         let [x0, y0] = self.min;
         let [x1, y1] = self.max;
         let mut chart = ChartBuilder::on(&plot)
@@ -265,34 +265,12 @@ fn draw_value_bar<DB: DrawingBackend>(
     } else {
         (lo - 0.5, hi + 0.5)
     };
-    let mut chart = ChartBuilder::on(area)
-        .margin_top(30)
-        .margin_bottom(40)
-        .margin_right(8)
-        .caption("value", (FONT, 12))
-        .y_label_area_size(44)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(5)
-        .label_style((FONT, 10))
-        .draw()
-        .map_err(draw_err)?;
-    let steps = 64;
-    let mut bands = Vec::with_capacity(steps);
-    for k in 0..steps {
-        let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
-        let c = value_ramp((a + b) / 2.0)?;
-        bands.push(Rectangle::new(
-            [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
-            RGBColor(c.0, c.1, c.2).filled(),
-        ));
-    }
-    chart.draw_series(bands).map_err(draw_err)?;
-    Ok(())
+    let (_, h) = area.dim_in_pixel();
+    let (top, _) = area.split_vertically(h.saturating_sub(40));
+    draw_colour_bar_on(&top, "value", (lo, hi), |t| {
+        let c = value_ramp(t)?;
+        Ok(RGBColor(c.0, c.1, c.2))
+    })
 }
 
 #[cfg(test)]
