@@ -37,3 +37,9 @@ export function readNumber(input, { whole = false, min = -Infinity, name = field
 export function defaultChoice(select) {
   return ([...select.options].find((o) => o.defaultSelected) ?? select.options[0])?.value;
 }
+
+/** `x` rounded to `digits` decimals. */
+export function roundTo(x, digits) {
+  const f = 10 ** digits;
+  return Math.round(x * f) / f;
+}

@@ -8,12 +8,14 @@
 
 import { describePolicy, shippedPolicy } from './agents.js';
 import { downloadFile } from './download.js';
-import { defaultChoice, readNumber } from './fields.js';
+import { defaultChoice, readNumber, roundTo } from './fields.js';
 import { drawTrace } from './trace-grid.js';
 import { guard } from './guard.js';
 import { Rival } from './rival.js';
+import { renderSpecTable } from './spec-table.js';
 import { Trails } from './trails.js';
 import { ValueOverlay } from './value-overlay.js';
+import { drawWorldMap, mapTransform } from './world-map.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -102,121 +104,12 @@ export function startWorld(api) {
 
   // ---- the map -------------------------------------------------------------------------
 
-  function transform() {
-    const [x0, y0, x1, y1] = state.bounds;
-    const scale = Math.min(map.width / (x1 - x0), map.height / (y1 - y0));
-    const ox = (map.width - scale * (x1 - x0)) / 2;
-    const oy = (map.height - scale * (y1 - y0)) / 2;
-    return {
-      scale,
-      toCanvas: (x, y) => [ox + (x - x0) * scale, map.height - oy - (y - y0) * scale],
-      toWorld: (cx, cy) => [x0 + (cx - ox) / scale, y0 + (map.height - oy - cy) / scale],
-    };
-  }
+  /** The map's floor transform now (see world-map.js). */
+  const transform = () => mapTransform(map, state);
 
   function drawMap() {
-    const g = map.getContext('2d');
-    const t = transform();
-    const [x0, y0, x1, y1] = state.bounds;
-    g.fillStyle = state.colours.background;
-    g.fillRect(0, 0, map.width, map.height);
-    const [fx, fy] = t.toCanvas(x0, y1);
-    g.fillStyle = state.colours.floor;
-    g.fillRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
-    values.draw(g, t.toCanvas, t.scale);
-    if (state.colours.wall) {
-      g.strokeStyle = state.colours.wall;
-      g.lineWidth = 4;
-      g.strokeRect(fx, fy, (x1 - x0) * t.scale, (y1 - y0) * t.scale);
-    }
-    for (const a of state.areas) drawArea(g, t, a, a.colour);
-    for (const l of state.landmarks) drawLandmark(g, t, l);
-    trails.draw(g, t.toCanvas, state.colours.agent);
-    rival.draw(g, t.toCanvas, t.scale, state.colours.rival);
+    drawWorldMap(map, state, { values, trails, rival });
     map.dataset.trails = String(trails.count());
-    drawAgent(g, t);
-  }
-
-  function drawArea(g, t, a, colour) {
-    const [cx, cy] = t.toCanvas(a.centre[0], a.centre[1]);
-    const r = a.radius * t.scale;
-    g.save();
-    g.beginPath();
-    g.arc(cx, cy, r, 0, 2 * Math.PI);
-    g.globalAlpha = a.holds ? 0.85 : 0.45;
-    g.fillStyle = colour;
-    g.fill();
-    g.globalAlpha = 1;
-    g.lineWidth = a.is_next ? 3 : 1.5;
-    g.setLineDash(a.is_next ? [] : [5, 4]);
-    g.strokeStyle = a.is_next ? '#ffffff' : colour;
-    g.stroke();
-    g.setLineDash([]);
-    if (a.heading_deg !== null) {
-      // The required heading: an arrow from the centre.
-      const h = (a.heading_deg * Math.PI) / 180;
-      const len = Math.min(r * 0.8, 40);
-      const [ex, ey] = [cx + Math.cos(h) * len, cy - Math.sin(h) * len];
-      g.strokeStyle = '#1e1e1e';
-      g.lineWidth = 2;
-      g.beginPath();
-      g.moveTo(cx, cy);
-      g.lineTo(ex, ey);
-      g.stroke();
-    }
-    g.fillStyle = '#101010';
-    g.font = '11px system-ui, sans-serif';
-    g.textAlign = 'center';
-    g.fillText(a.proposition, cx, cy + r + 12);
-    g.restore();
-  }
-
-  function drawLandmark(g, t, l) {
-    const [cx, cy] = t.toCanvas(l.centre[0], l.centre[1]);
-    g.save();
-    g.translate(cx, cy);
-    g.rotate(-l.yaw);
-    g.fillStyle = `rgb(${l.colour.join(',')})`;
-    const w = Math.max(l.half_extents[0] * 2 * t.scale, 3);
-    const h = Math.max(l.half_extents[1] * 2 * t.scale, 3);
-    g.fillRect(-w / 2, -h / 2, w, h);
-    g.strokeStyle = '#202020';
-    g.lineWidth = 1;
-    g.strokeRect(-w / 2, -h / 2, w, h);
-    g.restore();
-    g.fillStyle = '#101010';
-    g.font = 'bold 12px system-ui, sans-serif';
-    g.textAlign = 'center';
-    const dx = state.env === 'nav' && l.name.length === 2 ? (l.centre[0] < 5 ? 16 : -16) : 0;
-    g.fillText(l.name, cx + dx, cy - 8);
-  }
-
-  function drawAgent(g, t) {
-    const [cx, cy] = t.toCanvas(state.agent[0], state.agent[1]);
-    g.save();
-    if (state.env === 'nav') {
-      g.beginPath();
-      g.arc(cx, cy, state.agent_radius * t.scale, 0, 2 * Math.PI);
-      g.fillStyle = state.colours.agent;
-      g.fill();
-      g.strokeStyle = '#202020';
-      g.stroke();
-      const h = (state.heading_deg * Math.PI) / 180;
-      g.beginPath();
-      g.moveTo(cx, cy);
-      g.lineTo(cx + Math.cos(h) * 0.7 * t.scale, cy - Math.sin(h) * 0.7 * t.scale);
-      g.lineWidth = 3;
-      g.stroke();
-    } else {
-      g.fillStyle = state.colours.agent;
-      g.fillRect(cx - 5, cy - 5, 10, 10);
-      g.strokeStyle = '#202020';
-      g.strokeRect(cx - 5, cy - 5, 10, 10);
-      g.fillStyle = '#101010';
-      g.font = '11px system-ui, sans-serif';
-      g.fillText(`z ${state.agent[2].toFixed(2)} m`, cx + 8, cy + 4);
-    }
-    g.restore();
   }
 
   function drawCamera() {
@@ -261,53 +154,7 @@ export function startWorld(api) {
 
   /** Shows every spec's values; `force` overwrites the focused field too (after an edit). */
   function renderSpecs(force = false) {
-    const body = $('world-specs-body');
-    const rows = body.querySelectorAll('tr');
-    const fresh = rows.length !== state.areas.length
-      || [...rows].some((tr, i) => tr.dataset.proposition !== state.areas[i].proposition
-        || tr.dataset.kind !== state.areas[i].spec.kind);
-    if (fresh) body.replaceChildren(...state.areas.map(specRow));
-    state.areas.forEach((a, i) => {
-      const tr = body.children[i];
-      tr.classList.toggle('next', a.is_next);
-      tr.classList.toggle('holds', a.holds);
-      const ranges = state.ranges[a.spec.kind];
-      for (const input of tr.querySelectorAll('input')) {
-        const field = input.dataset.field;
-        const range = ranges[field];
-        input.min = range.min;
-        input.max = range.max;
-        input.disabled = range.min === range.max;
-        if (force || document.activeElement !== input) input.value = roundTo(a.spec[field], 3);
-      }
-    });
-  }
-
-  function specRow(a) {
-    const tr = document.createElement('tr');
-    tr.dataset.proposition = a.proposition;
-    tr.dataset.kind = a.spec.kind;
-    tr.dataset.testid = 'spec-row';
-    const name = document.createElement('th');
-    name.scope = 'row';
-    name.textContent = a.proposition;
-    const kind = document.createElement('td');
-    kind.textContent = a.spec.kind;
-    const fields = document.createElement('td');
-    fields.className = 'spec-fields';
-    for (const { name: field, label, step } of a.fields) {
-      const l = document.createElement('label');
-      const input = document.createElement('input');
-      input.type = 'number';
-      input.step = step;
-      input.dataset.field = field;
-      input.dataset.testid = `spec-${a.proposition}-${field}`;
-      input.addEventListener('change', () => guard(() => editSpec(a.proposition, tr)));
-      l.append(`${label} `, input);
-      fields.appendChild(l);
-    }
-    tr.append(name, kind, fields);
-    return tr;
+    renderSpecTable($('world-specs-body'), state, force, editSpec);
   }
 
   function editSpec(proposition, tr) {
@@ -834,9 +681,4 @@ function shortestF32(x) {
 /** `s` quoted for a POSIX shell. */
 function shellQuote(s) {
   return `'${s.replaceAll("'", "'\\''")}'`;
-}
-
-function roundTo(x, digits) {
-  const f = 10 ** digits;
-  return Math.round(x * f) / f;
 }
