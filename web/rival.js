@@ -84,10 +84,8 @@ export class Rival {
   step() {
     if (this.done()) return;
     const result = this.view.policy_step();
-    if (result.ok) {
-      this.state = result.state;
-      this.trails.observe(this.state);
-    }
+    // Its trail takes the step when the view draws next (`sync`).
+    if (result.ok) this.state = result.state;
   }
 
   /** Forgets the rival's trails but its place now. */

@@ -2,17 +2,14 @@
 // change of task, spec or episode as a faint trail beside it, so "the area moved, the agent goes
 // somewhere else" shows both paths at once.
 
+import { areasKey } from './world-map.js';
+
 /** How many earlier paths stay on the map (the newest drawn strongest). */
 const KEPT = 2;
 
 /** What makes a path a different one: the episode's world, task and every spec. */
 function signature(state) {
-  return JSON.stringify([
-    state.scenario,
-    state.seed,
-    state.task,
-    state.areas.map((a) => [a.proposition, a.centre, a.radius, a.heading_deg]),
-  ]);
+  return JSON.stringify([state.scenario, state.seed, state.task, areasKey(state)]);
 }
 
 /** The agent's paths, fed every world state the map draws. */

@@ -4,6 +4,8 @@
 // computation and colours as `siams value-map`). It is recomputed when the task, a spec, the
 // policy or the arm's height changes, at most every `THROTTLE_MS` while a disc is dragged.
 
+import { areasKey } from './world-map.js';
+
 /** Cells along each side: the CLI's default for `state` policies, fewer for pixels (each
  * cell renders a frame per heading). */
 const CELLS = { state: 20, pixels: 10 };
@@ -11,14 +13,10 @@ const CELLS = { state: 20, pixels: 10 };
 /** The least time between two computations (ms). */
 const THROTTLE_MS = 120;
 
-/** What the map depends on besides the policy: the task now, every spec, the arm's height. */
-function inputs(state) {
-  return JSON.stringify([
-    state.scenario,
-    state.formula,
-    state.areas.map((a) => [a.proposition, a.centre, a.radius, a.heading_deg]),
-    state.env === 'arm' ? Math.round(state.agent[2] * 100) : 0,
-  ]);
+/** What the map depends on: the task now, every spec, the arm's height, the policy. */
+function inputs(state, policy) {
+  const height = state.env === 'arm' ? Math.round(state.agent[2] * 100) : 0;
+  return JSON.stringify([state.scenario, state.formula, areasKey(state), height, policy.serial]);
 }
 
 /** The overlay: `update` after every state, `draw` on the map. */
@@ -34,6 +32,8 @@ export class ValueOverlay {
     this.key = null;
     this.timer = 0;
     this.last = 0;
+    /** The last state and policy `update` was given: what the next computation reads. */
+    this.latest = { state: null, policy: null };
   }
 
   /** Turns the overlay on or off. */
@@ -49,8 +49,13 @@ export class ValueOverlay {
     this.update(state, policy);
   }
 
-  /** Schedules a computation when what the map depends on changed. */
+  /**
+   * Schedules a computation when what the map depends on changed. The computation reads the
+   * world as it is when it runs, so it is keyed by the latest state then (a drag's last
+   * position included).
+   */
   update(state, policy) {
+    this.latest = { state, policy };
     if (!this.enabled) return;
     if (!policy) {
       this.map = null;
@@ -58,14 +63,18 @@ export class ValueOverlay {
       this.note('The value map needs a policy: load the shipped agent or train one.');
       return;
     }
-    const key = `${inputs(state)}|${policy.serial}`;
-    if (key === this.key || this.timer) return;
+    if (this.timer || inputs(state, policy) === this.key) return;
     const wait = Math.max(0, this.last + THROTTLE_MS - performance.now());
     this.timer = setTimeout(() => {
       this.timer = 0;
-      this.key = key;
+      const { state: now, policy: latest } = this.latest;
+      if (!this.enabled || !latest) {
+        this.update(now, latest);
+        return;
+      }
+      this.key = inputs(now, latest);
       this.last = performance.now();
-      const result = this.compute(CELLS[policy.obs] ?? CELLS.state);
+      const result = this.compute(CELLS[latest.obs] ?? CELLS.state);
       if (!result?.ok) {
         this.map = null;
         this.note(result ? `No value map: ${result.error.message}` : '');
@@ -77,10 +86,7 @@ export class ValueOverlay {
           + `dark ${fmt(lowest)} to bright ${fmt(highest)}; arrows: the most likely action.`);
       }
       this.redraw();
-      // The inputs may have moved on while this one was computed (a drag): catch up.
-      this.update(this.latest.state, this.latest.policy);
     }, wait);
-    this.latest = { state, policy };
   }
 
   /** Draws the cells and arrows on `g` with `toCanvas(x, y)` and the map's scale (px per m). */

@@ -2,6 +2,11 @@
 // floor and walls, the value overlay, every detectable area with its required heading, the
 // landmarks, the trails, a second agent and the agent. world.js owns the state and the input.
 
+/** Every detectable area of `state` as text: equal exactly when no area moved or resized. */
+export function areasKey(state) {
+  return JSON.stringify(state.areas.map((a) => [a.proposition, a.centre, a.radius, a.heading_deg]));
+}
+
 /**
  * Where the world of `state` lies on the canvas `map`: its scale (canvas pixels per metre) and the
  * conversions between floor points and canvas pixels.

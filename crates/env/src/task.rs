@@ -466,27 +466,46 @@ impl TaskEnv {
         self.world.map_arrow(heading, action)
     }
 
-    /// Runs `probe` with the agent put at floor point `at` facing `heading` (see
-    /// [`World::place_on_floor`]), the rest of the world, the task, the specs and the episode
-    /// as they are, then puts the agent back and restores the observation; `None` where the
-    /// agent does not fit there. The value map reads the observation the policy would have
-    /// there with it ([`TaskEnv::camera_image`], [`TaskEnv::write_state`]); nothing else in
-    /// the episode changes (its steps, the true symbols, the formula).
+    /// Runs `probe` with the agent put at floor point `at` facing `heading`, then puts it back
+    /// (one pose of [`TaskEnv::with_agent_at_each`]); `None` where the agent does not fit there.
     pub fn with_agent_at<R>(
         &mut self,
         at: Vec2,
         heading: f32,
         probe: impl FnOnce(&mut TaskEnv) -> R,
     ) -> Option<R> {
+        let mut probe = Some(probe);
+        let mut out = None;
+        self.with_agent_at_each([(at, heading)], |_, env| {
+            out = probe.take().map(|p| p(env));
+        });
+        out
+    }
+
+    /// Runs `probe(i, env)` with the agent put at the `i`-th of `poses` (floor point and
+    /// heading, see [`World::place_on_floor`]) for every pose where it fits, the rest of the
+    /// world, the task, the specs and the episode as they are; then puts the agent back where it
+    /// was and restores the observation, once. The value map reads the observation the policy
+    /// would have at each pose this way ([`TaskEnv::camera_image`], [`TaskEnv::write_state`]);
+    /// nothing else in the episode changes (its steps, the true symbols, the formula).
+    pub fn with_agent_at_each(
+        &mut self,
+        poses: impl IntoIterator<Item = (Vec2, f32)>,
+        mut probe: impl FnMut(usize, &mut TaskEnv),
+    ) {
         let (home, home_heading) = self.world.floor_pose();
-        if !self.world.place_on_floor(at, heading) {
-            return None;
+        let mut moved = false;
+        for (i, (at, heading)) in poses.into_iter().enumerate() {
+            if self.world.place_on_floor(at, heading) {
+                moved = true;
+                probe(i, self);
+            }
         }
-        let out = probe(self);
-        let back = self.world.place_on_floor(home, home_heading);
-        debug_assert!(back, "the agent fits where it was");
-        self.observe();
-        Some(out)
+        if moved {
+            let back = self.world.place_on_floor(home, home_heading);
+            debug_assert!(back, "the agent fits where it was");
+            self.observe();
+        }
     }
 
     /// Whether a prop is one of the scenario's, by name.

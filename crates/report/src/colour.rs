@@ -104,6 +104,18 @@ pub fn value_ramp(position: f64) -> Result<Rgb, ReportError> {
     Ok(Rgb(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2)))
 }
 
+/// The value map's colour of `value` in a map whose values run from `lowest` to `highest`
+/// ([`value_ramp`] of its position between them; the top colour when all are equal). The one
+/// rule the figure and the page colour their cells by.
+pub fn value_colour(value: f64, lowest: f64, highest: f64) -> Result<Rgb, ReportError> {
+    let position = if highest > lowest {
+        (value - lowest) / (highest - lowest)
+    } else {
+        1.0
+    };
+    value_ramp(position)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,6 +136,18 @@ mod tests {
             "brighter all the way: {steps:?}"
         );
         assert!(value_ramp(f64::NAN).is_err());
+        assert_eq!(
+            value_colour(2.0, 2.0, 4.0).unwrap(),
+            value_ramp(0.0).unwrap()
+        );
+        assert_eq!(
+            value_colour(3.0, 2.0, 4.0).unwrap(),
+            value_ramp(0.5).unwrap()
+        );
+        assert_eq!(
+            value_colour(5.0, 5.0, 5.0).unwrap(),
+            value_ramp(1.0).unwrap()
+        );
     }
 
     #[test]

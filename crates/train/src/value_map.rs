@@ -4,7 +4,7 @@
 //! A grid of cells covers the world's top view. At each cell's centre the agent is put facing
 //! each of the world's map headings (the navigation agent's 12 turn steps; the arm's end
 //! effector, which has no heading, once, at its height now) and the policy reads the
-//! observation it would really have there ([`TaskEnv::with_agent_at`]: the `state` vector, or
+//! observation it would really have there ([`TaskEnv::with_agent_at_each`]: the `state` vector, or
 //! the rendered camera frame for pixels) with the task's formula now and the next symbol's
 //! spec. A cell shows the highest value over its headings, that heading, and the policy's most
 //! likely action there (the action with the largest logit, or the Gaussian's mean) with the
@@ -146,20 +146,22 @@ impl Agent {
             pixels.clear();
             states.clear();
             fitted.clear();
-            for pose in start..(start + CHUNK).min(poses) {
-                let (cell, k) = (pose / headings, pose % headings);
-                let scratch = &mut self.states;
-                let seen = env.with_agent_at(centre(cell), heading(k), |e| match obs_mode {
+            let chunk = start..(start + CHUNK).min(poses);
+            let scratch = &mut self.states;
+            let placed = chunk
+                .clone()
+                .map(|pose| (centre(pose / headings), heading(pose % headings)));
+            env.with_agent_at_each(placed, |i, e| {
+                match obs_mode {
                     ObsMode::Pixels => pixels.extend_from_slice(e.camera_image()),
                     ObsMode::State => {
                         e.write_state(scratch);
                         states.extend_from_slice(scratch);
                     }
-                });
-                if seen.is_some() {
-                    fitted.push((cell, k));
                 }
-            }
+                let pose = chunk.start + i;
+                fitted.push((pose / headings, pose % headings));
+            });
             if fitted.is_empty() {
                 continue;
             }

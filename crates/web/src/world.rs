@@ -362,12 +362,7 @@ impl WorldSession {
             .iter()
             .map(|c| {
                 let (value, lo, hi) = (c.value?, map.lowest?, map.highest?);
-                let t = if hi > lo {
-                    (value - lo) / (hi - lo)
-                } else {
-                    1.0
-                };
-                siams_report::value_ramp(f64::from(t))
+                siams_report::value_colour(value.into(), lo.into(), hi.into())
                     .ok()
                     .map(|rgb| rgb.hex())
             })

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{FONT, Figure, draw_colour_bar_on, draw_err, sealed};
-use crate::colour::value_ramp;
+use crate::colour::{value_colour, value_ramp};
 use crate::error::{ReportError, check_finite};
 
 /// The colour of a cell without a value (where the agent cannot be).
@@ -155,8 +155,7 @@ impl sealed::Draw for ValueField {
         let colour = |v: Option<f64>| -> Result<RGBColor, ReportError> {
             match (v, range) {
                 (Some(v), Some((lo, hi))) => {
-                    let t = if hi > lo { (v - lo) / (hi - lo) } else { 1.0 };
-                    let c = value_ramp(t)?;
+                    let c = value_colour(v, lo, hi)?;
                     Ok(RGBColor(c.0, c.1, c.2))
                 }
                 _ => Ok(EMPTY),
