@@ -1,11 +1,13 @@
 //! Walking a policy's parameters (float tensors) in module order, the order every copy of a
 //! policy shares: materialising and numbering them when a policy is built, flattening and
-//! counting them for the helper workers (`shards.rs`), and replacing their values while keeping
-//! their ids (a copy of the weights on flex in `weights.rs`, a helper's policy in `shards.rs`).
-//! Every `ModuleVisitor` and `ModuleMapper` over whole policies is here; the gradient clip's
-//! and Adam's own walks stay with them (`clip.rs`, `adam.rs`).
+//! counting them for the helper workers (`shards.rs`) and the weights' bytes (`weights.rs`),
+//! replacing their values while keeping their ids (a copy of the weights on flex in
+//! `weights.rs`, a helper's policy in `shards.rs`), and reading and registering a shard's
+//! gradient by parameter. Every `ModuleVisitor` and `ModuleMapper` over whole policies is here;
+//! the gradient clip's and Adam's own walks stay with them (`clip.rs`, `adam.rs`).
 
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
+use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 
 use siams_policy::ActorCritic;
@@ -88,4 +90,69 @@ impl ModuleMapper for ReplaceValues {
         }
         Param::from_mapped_value(id, value, mapper)
     }
+}
+
+/// Every parameter of `model` in module order, reshaped to one dimension (still on its device:
+/// for one read of them all).
+pub(crate) fn flat_tensors(model: &ActorCritic) -> Vec<Tensor<1>> {
+    struct Flatten(Vec<Tensor<1>>);
+    impl ModuleVisitor for Flatten {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let t = param.val();
+            let n = t.shape().num_elements();
+            self.0.push(t.reshape([n]));
+        }
+    }
+    let mut flatten = Flatten(Vec::new());
+    model.visit(&mut flatten);
+    flatten.0
+}
+
+/// `grads`' gradient of each parameter of `model` in module order, flattened (`None` where
+/// the loss does not reach the parameter).
+pub(crate) fn gradient_values(
+    model: &ActorCritic,
+    grads: &GradientsParams,
+) -> Vec<Option<Vec<f32>>> {
+    struct Read<'a>(&'a GradientsParams, Vec<Option<Vec<f32>>>);
+    impl ModuleVisitor for Read<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let g = self.0.get::<D>(param.id);
+            self.1
+                .push(g.map(|g| g.into_data().try_into_vec::<f32>().unwrap_or_default()));
+        }
+    }
+    let mut read = Read(grads, Vec::new());
+    model.visit(&mut read);
+    read.1
+}
+
+/// The gradients `values` (per parameter of `model` in module order, as [`gradient_values`]
+/// gives them) as burn's, on `device`, for clipping and Adam.
+pub(crate) fn gradients_from_values(
+    model: &ActorCritic,
+    values: Vec<Option<Vec<f32>>>,
+    device: &Device,
+) -> GradientsParams {
+    struct Register<'a> {
+        grads: std::vec::IntoIter<Option<Vec<f32>>>,
+        out: GradientsParams,
+        device: &'a Device,
+    }
+    impl ModuleVisitor for Register<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            if let Some(Some(values)) = self.grads.next() {
+                let data = TensorData::new(values, param.lazy_shape());
+                self.out
+                    .register::<D>(param.id, Tensor::from_data(data, self.device));
+            }
+        }
+    }
+    let mut register = Register {
+        grads: values.into_iter(),
+        out: GradientsParams::new(),
+        device,
+    };
+    model.visit(&mut register);
+    register.out
 }

@@ -22,7 +22,7 @@ use std::collections::HashMap;
 use std::future::Future;
 use std::pin::Pin;
 
-use burn::module::{Module, ModuleVisitor, Param};
+use burn::module::Module;
 use burn::optim::GradientsParams;
 use burn::tensor::{Device, Tensor, TensorData};
 use siams_ltl::{Formula, Store};
@@ -33,9 +33,8 @@ use siams_policy::{
 use siams_spec::SPEC_DIM;
 
 use crate::batch::{HostBatch, HostObs, TaskSpace};
-use crate::bytes::{Reader, Writer};
 use crate::loss::{PpoInputs, ppo_loss_share};
-use crate::params::{ReplaceValues, parameters};
+use crate::params::{self, ReplaceValues, parameters};
 use crate::rollout::Rollout;
 use crate::{PpoConfig, TrainConfig, TrainError};
 
@@ -236,192 +235,8 @@ impl ShardGradient {
 
     /// The gradients as burn's, for clipping and Adam (on `device`, without autodiff).
     pub fn into_params(self, model: &ActorCritic, device: &Device) -> GradientsParams {
-        struct Register<'a> {
-            grads: std::vec::IntoIter<Option<Vec<f32>>>,
-            out: GradientsParams,
-            device: &'a Device,
-        }
-        impl ModuleVisitor for Register<'_> {
-            fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-                if let Some(Some(values)) = self.grads.next() {
-                    let data = TensorData::new(values, param.lazy_shape());
-                    self.out
-                        .register::<D>(param.id, Tensor::from_data(data, self.device));
-                }
-            }
-        }
-        let mut register = Register {
-            grads: self.grads.into_iter(),
-            out: GradientsParams::new(),
-            device,
-        };
-        model.visit(&mut register);
-        register.out
+        params::gradients_from_values(model, self.grads, device)
     }
-
-    /// The answer's bytes.
-    fn encode(&self) -> Vec<u8> {
-        let mut w = Writer::default();
-        w.count(self.grads.len());
-        for g in &self.grads {
-            match g {
-                None => w.u64(u64::MAX),
-                Some(values) => {
-                    w.count(values.len());
-                    w.floats(values);
-                }
-            }
-        }
-        w.floats(&self.terms);
-        w.0
-    }
-
-    /// Reads [`ShardGradient::encode`]'s bytes for a policy of `params` parameters.
-    pub fn decode(bytes: &[u8], params: usize) -> Result<ShardGradient, TrainError> {
-        let mut r = Reader::new(bytes, "a shard's gradient");
-        let count = r.count(params)?;
-        let mut grads = Vec::with_capacity(count);
-        for _ in 0..count {
-            let n = r.u64()?;
-            grads.push(if n == u64::MAX {
-                None
-            } else {
-                let n = usize::try_from(n).unwrap_or(usize::MAX);
-                Some(r.floats(n)?)
-            });
-        }
-        let t = r.floats(5)?;
-        r.finish()?;
-        Ok(ShardGradient {
-            grads,
-            terms: [t[0], t[1], t[2], t[3], t[4]],
-        })
-    }
-}
-
-/// A request's bytes: the parameters (from [`parameters`]) and the shard's samples.
-pub(crate) fn encode_request(params: &[Vec<f32>], s: &ShardSamples) -> Vec<u8> {
-    let mut w = Writer::default();
-    w.count(params.len());
-    for p in params {
-        w.count(p.len());
-        w.floats(p);
-    }
-    let n = s.len();
-    w.count(n);
-    w.count(s.minibatch);
-    w.count(s.obs_len);
-    w.u64(u64::from(!s.pixels.is_empty()));
-    if s.pixels.is_empty() {
-        w.floats(&s.states);
-    } else {
-        w.0.extend_from_slice(&s.pixels);
-    }
-    w.floats(s.specs.as_flattened());
-    for next in &s.next {
-        w.u64(next.map_or(u64::MAX, |i| i as u64));
-    }
-    w.count(s.formulas.len());
-    for text in &s.formulas {
-        w.count(text.len());
-        w.0.extend_from_slice(text.as_bytes());
-    }
-    for &f in &s.formula_of {
-        w.count(f);
-    }
-    let r = &s.rows;
-    w.count(r.action_dim);
-    if r.action_dim == 0 {
-        for &a in &r.actions {
-            w.u64(u64::from(a));
-        }
-    } else {
-        w.floats(&r.continuous);
-    }
-    for rows in [&r.old_log_prob, &r.old_value, &r.advantages, &r.returns] {
-        w.floats(rows);
-    }
-    w.0
-}
-
-/// Reads `encode_request`'s bytes (`params` parameters expected, each at most its size in
-/// `sizes`).
-fn decode_request(
-    bytes: &[u8],
-    sizes: &[usize],
-) -> Result<(Vec<Vec<f32>>, ShardSamples), TrainError> {
-    let mut r = Reader::new(bytes, "a shard's request");
-    let count = r.count(sizes.len())?;
-    if count != sizes.len() {
-        return Err(TrainError::Mismatch(format!(
-            "a shard's request has {count} parameters, the policy {}",
-            sizes.len()
-        )));
-    }
-    let mut params = Vec::with_capacity(count);
-    for &size in sizes {
-        let n = r.count(size)?;
-        if n != size {
-            return Err(TrainError::Mismatch(format!(
-                "a shard's request gives a parameter {n} values where the policy has {size}"
-            )));
-        }
-        params.push(r.floats(n)?);
-    }
-    let n = r.count(crate::MAX_BATCH)?;
-    let minibatch = r.count(crate::MAX_BATCH)?;
-    let obs_len = r.count(1 << 24)?;
-    let pixels = r.u64()? != 0;
-    let values = n
-        .checked_mul(obs_len)
-        .ok_or_else(|| TrainError::Corrupted("a shard's request is too large".to_owned()))?;
-    let mut s = ShardSamples {
-        obs_len,
-        minibatch,
-        ..ShardSamples::default()
-    };
-    if pixels {
-        s.pixels = r.take(values)?.to_vec();
-    } else {
-        s.states = r.floats(values)?;
-    }
-    s.specs = r
-        .floats(n * SPEC_DIM)?
-        .chunks_exact(SPEC_DIM)
-        .map(|c| std::array::from_fn(|i| c[i]))
-        .collect();
-    for _ in 0..n {
-        let v = r.u64()?;
-        s.next
-            .push((v != u64::MAX).then(|| usize::try_from(v).unwrap_or(usize::MAX)));
-    }
-    let distinct = r.count(n)?;
-    for _ in 0..distinct {
-        let len = r.count(1 << 20)?;
-        let text = std::str::from_utf8(r.take(len)?)
-            .map_err(|_| TrainError::Corrupted("a shard's formula is not UTF-8".to_owned()))?;
-        s.formulas.push(text.to_owned());
-    }
-    for _ in 0..n {
-        let f = r.count(distinct.saturating_sub(1))?;
-        s.formula_of.push(f);
-    }
-    let rows = &mut s.rows;
-    rows.action_dim = r.count(1 << 16)?;
-    if rows.action_dim == 0 {
-        for _ in 0..n {
-            rows.actions
-                .push(u32::try_from(r.u64()?).unwrap_or(u32::MAX));
-        }
-    } else {
-        rows.continuous = r.floats(n * rows.action_dim)?;
-    }
-    rows.old_log_prob = r.floats(n)?;
-    rows.old_value = r.floats(n)?;
-    rows.advantages = r.floats(n)?;
-    rows.returns = r.floats(n)?;
-    r.finish()?;
-    Ok((params, s))
 }
 
 /// The gradient of one shard's share of the loss: `input` holds the shard's samples, `rows`
@@ -437,16 +252,6 @@ pub(crate) fn shard_gradient(
     let out = model.forward(input)?;
     let terms = ppo_loss_share(rows.ppo_inputs(out, device)?, ppo, minibatch);
     let grads = GradientsParams::from_grads(terms.loss.backward(), model);
-    struct Read<'a>(&'a GradientsParams, Vec<Option<Vec<f32>>>);
-    impl ModuleVisitor for Read<'_> {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let g = self.0.get::<D>(param.id);
-            self.1
-                .push(g.map(|g| g.into_data().try_into_vec::<f32>().unwrap_or_default()));
-        }
-    }
-    let mut read = Read(&grads, Vec::new());
-    model.visit(&mut read);
     let scalar = |t: Tensor<1>| {
         t.into_data()
             .try_into_vec::<f32>()
@@ -455,7 +260,7 @@ pub(crate) fn shard_gradient(
             .unwrap_or(f32::NAN)
     };
     Ok(ShardGradient {
-        grads: read.1,
+        grads: params::gradient_values(model, &grads),
         terms: [
             scalar(terms.policy_loss),
             scalar(terms.value_loss),
@@ -611,95 +416,10 @@ pub(crate) fn split(len: usize, shards: usize) -> Vec<std::ops::Range<usize>> {
 }
 
 #[cfg(test)]
-pub(crate) use threads::ThreadPool;
+mod threads;
+mod wire;
 
-/// A pool of helper threads, each with its own [`ShardWorker`], for the tests: they show that
-/// helpers sent bytes compute what the trainer computes. It is not used for training: burn
-/// 0.22.1's autodiff registers every operation (and starts and cleans up every backward pass)
-/// under one process-wide lock (`GraphMutexClient::graph`), so threads of one process building
-/// graphs at once contend for it (measured on `state`, 2 cores: 3.4–3.8 s with a helper thread
-/// against 2.8–3.5 s without, 0.7–0.9 s of system time against 0.05).
 #[cfg(test)]
-mod threads {
-    use std::panic::{self, AssertUnwindSafe};
-    use std::sync::mpsc::{Sender, channel};
-    use std::sync::{Arc, Mutex};
-    use std::task::{Poll, Waker};
-    use std::thread;
-
-    use super::{ShardFuture, ShardPool, ShardWorker};
-    use crate::{TrainConfig, TrainError};
-
-    /// A helper's answer (see [`ShardFuture`]).
-    type Answer = Result<Vec<u8>, String>;
-
-    /// An answer slot shared by a helper thread and the future awaiting it: the answer once
-    /// there is one, and the waker of the future waiting for it.
-    #[derive(Default)]
-    struct Slot(Mutex<(Option<Answer>, Option<Waker>)>);
-
-    type Job = (Vec<u8>, Arc<Slot>);
-
-    /// Helper threads computing shards (see the module docs).
-    pub struct ThreadPool {
-        senders: Vec<Sender<Job>>,
-    }
-
-    impl ThreadPool {
-        /// `helpers` threads for the run `config`.
-        pub fn new(config: &TrainConfig, helpers: usize) -> Result<ThreadPool, TrainError> {
-            let mut senders = Vec::with_capacity(helpers);
-            for k in 0..helpers {
-                let mut worker = ShardWorker::new(config)?;
-                let (send, receive) = channel::<Job>();
-                thread::Builder::new()
-                    .name(format!("siams-shard-{}", k + 1))
-                    .spawn(move || {
-                        for (request, slot) in receive {
-                            // A panic is an answer too, so the trainer never waits forever.
-                            let answer = panic::catch_unwind(AssertUnwindSafe(|| {
-                                worker.compute(&request).map_err(|e| e.to_string())
-                            }))
-                            .unwrap_or_else(|_| Err(format!("shard helper {} panicked", k + 1)));
-                            let mut guard = slot.0.lock().unwrap_or_else(|e| e.into_inner());
-                            guard.0 = Some(answer);
-                            if let Some(waker) = guard.1.take() {
-                                waker.wake();
-                            }
-                        }
-                    })
-                    .map_err(|e| TrainError::Device(format!("no helper thread: {e}")))?;
-                senders.push(send);
-            }
-            Ok(ThreadPool { senders })
-        }
-    }
-
-    impl ShardPool for ThreadPool {
-        fn helpers(&self) -> usize {
-            self.senders.len()
-        }
-
-        fn compute(&self, helper: usize, request: Vec<u8>) -> ShardFuture {
-            let slot = Arc::new(Slot::default());
-            let sent = self
-                .senders
-                .get(helper)
-                .map(|s| s.send((request, slot.clone())).is_ok())
-                .unwrap_or(false);
-            Box::pin(std::future::poll_fn(move |cx| {
-                if !sent {
-                    return Poll::Ready(Err(format!("shard helper {helper} has stopped")));
-                }
-                let mut guard = slot.0.lock().unwrap_or_else(|e| e.into_inner());
-                match guard.0.take() {
-                    Some(answer) => Poll::Ready(answer),
-                    None => {
-                        guard.1 = Some(cx.waker().clone());
-                        Poll::Pending
-                    }
-                }
-            }))
-        }
-    }
-}
+pub(crate) use threads::ThreadPool;
+use wire::decode_request;
+pub(crate) use wire::encode_request;

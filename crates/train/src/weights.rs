@@ -2,13 +2,13 @@
 //! async read and loaded after a check that every tensor is f32 — the checkpoint's and the
 //! policy file's `MODL` section.
 
-use burn::module::{Module, ModuleVisitor, Param};
+use burn::module::Module;
 use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, DType, Device, Tensor, Transaction};
+use burn::tensor::{Bytes, DType, Device, Transaction};
 
 use siams_policy::{ActionHead, ActorCritic};
 
-use crate::params::ReplaceValues;
+use crate::params::{ReplaceValues, flat_tensors};
 use crate::rollout::floats_of;
 use crate::{TrainConfig, TrainError};
 
@@ -59,18 +59,8 @@ fn check_all_f32(bytes: Bytes) -> Result<(), TrainError> {
 pub(crate) async fn weights_bytes(
     model: &siams_policy::ActorCritic,
 ) -> Result<Vec<u8>, TrainError> {
-    struct Collect(Vec<Tensor<1>>);
-    impl ModuleVisitor for Collect {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let t = param.val();
-            let n = t.shape().num_elements();
-            self.0.push(t.reshape([n]));
-        }
-    }
-    let mut collect = Collect(Vec::new());
-    model.visit(&mut collect);
     let mut tx = Transaction::default();
-    for t in collect.0 {
+    for t in flat_tensors(model) {
         tx = tx.register(t);
     }
     let values = tx
