@@ -13,7 +13,7 @@
 
 use std::cell::RefCell;
 
-use crate::matmul::MatRef;
+use crate::mat_ref::MatRef;
 
 /// Rows of a block.
 const MR: usize = 4;

@@ -10,5 +10,6 @@
 //! arithmetic the page runs.
 
 pub mod lanes;
+mod mat_ref;
 pub mod matmul;
 pub mod tanh;

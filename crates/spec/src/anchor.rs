@@ -4,7 +4,7 @@
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::SpecError;
+use crate::{AnchorKind, SpecError};
 
 /// Below this squared length a direction vector counts as zero.
 const MIN_DIRECTION_LENGTH_SQUARED: f32 = 1e-12;
@@ -60,25 +60,6 @@ pub enum Anchor {
     Planar(PlanarAnchor),
     /// An anchor in 3D.
     Spatial(SpatialAnchor),
-}
-
-/// Which kind an [`Anchor`] (or a [`Pose`]) is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AnchorKind {
-    /// The floor plane (x, y).
-    Planar,
-    /// 3D (x, y, z).
-    Spatial,
-}
-
-impl std::fmt::Display for AnchorKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            AnchorKind::Planar => "planar",
-            AnchorKind::Spatial => "spatial",
-        })
-    }
 }
 
 impl Anchor {

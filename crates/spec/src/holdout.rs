@@ -146,6 +146,14 @@ fn theta_in<R: Rng + ?Sized>(
 }
 
 impl SpecRanges {
+    /// Draws a spec of `kind` uniformly from the ranges (the paper's `τ_{c_p}`): one
+    /// [`crate::uniform`] draw per field in declaration order — area d, θ, r_d; cone d, r_c,
+    /// θ, r_d; reach distance — fixed fields included, so the RNG stream advances the same
+    /// whatever the ranges.
+    pub fn sample<R: Rng + ?Sized>(&self, kind: SpecKind, rng: &mut R) -> SymbolSpec {
+        self.sample_in(kind, &SpecRegion::All, rng)
+    }
+
     /// [`SpecRanges::sample`] restricted to `region`: the same draws in the same order, with θ
     /// drawn outside or inside the held-out interval. A kind with nothing held out is drawn
     /// from its whole range in every region.

@@ -65,19 +65,20 @@
 mod anchor;
 mod error;
 mod holdout;
+mod kind;
 mod mapping;
 mod range;
 mod spec;
 
 pub use anchor::{
-    Anchor, AnchorKind, MIN_REFERENCE_ORTHOGONAL, PlanarAnchor, Pose, SpatialAnchor,
-    angle_difference,
+    Anchor, MIN_REFERENCE_ORTHOGONAL, PlanarAnchor, Pose, SpatialAnchor, angle_difference,
 };
 pub use error::SpecError;
 pub use holdout::{Holdout, SpecRegion};
+pub use kind::{AnchorKind, SpecKind};
 pub use mapping::{Binding, SpecMapping};
 pub use range::{AreaRanges, ConeRanges, REACH_DISTANCE, Range, ReachRanges, SpecRanges, uniform};
 pub use spec::{
     AreaSpec, ConeSpec, HEADING_TOLERANCE_DEG, HEADING_TOLERANCE_RAD, ReachSpec, SPEC_DIM,
-    SpecKind, SymbolSpec, Target,
+    SymbolSpec, Target,
 };

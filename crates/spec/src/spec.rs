@@ -4,11 +4,10 @@
 use glam::{Vec2, Vec3};
 use parry2d::query::PointQuery as _;
 use parry3d::query::PointQuery as _;
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::anchor::{angle_difference, radians, rotate};
-use crate::{Anchor, AnchorKind, PlanarAnchor, Pose, SpatialAnchor, SpecError, SpecRanges};
+use crate::{Anchor, PlanarAnchor, Pose, SpatialAnchor, SpecError, SpecKind, SpecRanges};
 
 /// How many `f32`s every spec normalises to ([`SymbolSpec::to_vector`]).
 pub const SPEC_DIM: usize = 5;
@@ -105,41 +104,6 @@ pub struct ConeSpec {
 pub struct ReachSpec {
     /// Reach distance, metres.
     pub distance: f32,
-}
-
-/// The kind of a [`SymbolSpec`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SpecKind {
-    /// [`AreaSpec`].
-    Area,
-    /// [`ConeSpec`].
-    Cone,
-    /// [`ReachSpec`].
-    Reach,
-}
-
-impl SpecKind {
-    /// Every kind, in declaration order.
-    pub const ALL: [SpecKind; 3] = [SpecKind::Area, SpecKind::Cone, SpecKind::Reach];
-
-    /// The anchor kind a spec of this kind needs.
-    pub fn anchor_kind(self) -> AnchorKind {
-        match self {
-            SpecKind::Area | SpecKind::Reach => AnchorKind::Planar,
-            SpecKind::Cone => AnchorKind::Spatial,
-        }
-    }
-}
-
-impl std::fmt::Display for SpecKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            SpecKind::Area => "area",
-            SpecKind::Cone => "cone",
-            SpecKind::Reach => "reach",
-        })
-    }
 }
 
 /// One symbol's mapping specification `c_p`.
@@ -503,14 +467,6 @@ impl SymbolSpec {
 }
 
 impl SpecRanges {
-    /// Draws a spec of `kind` uniformly from the ranges (the paper's `τ_{c_p}`): one
-    /// [`crate::uniform`] draw per field in declaration order — area d, θ, r_d; cone d, r_c,
-    /// θ, r_d; reach distance — fixed fields included, so the RNG stream advances the same
-    /// whatever the ranges.
-    pub fn sample<R: Rng + ?Sized>(&self, kind: SpecKind, rng: &mut R) -> SymbolSpec {
-        self.sample_in(kind, &crate::SpecRegion::All, rng)
-    }
-
     /// `spec` with every field held inside its range (NaN becomes the range's minimum): what
     /// the page applies to dragged values. The result passes [`SymbolSpec::validate`] whenever
     /// the ranges pass [`SpecRanges::validate`].
@@ -565,6 +521,7 @@ impl SpecRanges {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::AnchorKind;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
