@@ -8,6 +8,7 @@ use serde::Serialize;
 use siams_report::{Pca, hue_ramp};
 use siams_train::{Agent, EmbedRollouts, now_or_never, spec_units};
 
+use crate::WebError;
 use crate::presentation::{area_colour, spec_text};
 
 /// The most episodes the page collects for one figure.
@@ -75,14 +76,16 @@ pub struct EmbedSession {
 impl EmbedSession {
     /// A collection of `episodes` (1 to [`MAX_EPISODES`]) rollouts of the policy in `policy`
     /// (a policy file or a checkpoint), starts and actions from `seed`.
-    pub fn new(policy: &[u8], seed: u64, episodes: usize) -> Result<Self, String> {
+    pub fn new(policy: &[u8], seed: u64, episodes: usize) -> Result<Self, WebError> {
         if !(1..=MAX_EPISODES).contains(&episodes) {
-            return Err(format!(
-                "episodes must lie in 1..={MAX_EPISODES}, got {episodes}"
-            ));
+            return Err(WebError::OutOfRange {
+                name: "episodes",
+                max: MAX_EPISODES,
+                got: episodes,
+            });
         }
-        let agent = Agent::from_bytes(policy, seed).map_err(|e| e.to_string())?;
-        let rollouts = EmbedRollouts::new(&agent, seed).map_err(|e| e.to_string())?;
+        let agent = Agent::from_bytes(policy, seed)?;
+        let rollouts = EmbedRollouts::new(&agent, seed)?;
         Ok(EmbedSession {
             agent,
             rollouts,
@@ -91,11 +94,10 @@ impl EmbedSession {
     }
 
     /// Runs the next episode (none once all have run).
-    pub fn step(&mut self) -> Result<EmbedProgress, String> {
+    pub fn step(&mut self) -> Result<EmbedProgress, WebError> {
         if !self.is_done() {
             now_or_never(self.rollouts.run_episode(&mut self.agent))
-                .ok_or("the policy's read did not finish at once")?
-                .map_err(|e| e.to_string())?;
+                .ok_or(WebError::NotAtOnce)??;
         }
         Ok(self.progress())
     }
@@ -115,29 +117,26 @@ impl EmbedSession {
     }
 
     /// The figure of the points collected so far (at least four are needed).
-    pub fn figure(&self) -> Result<EmbedFigure, String> {
+    pub fn figure(&self) -> Result<EmbedFigure, WebError> {
         let points = self.rollouts.points();
         if points.len() < 4 {
-            return Err(format!(
-                "only {} steps had a next symbol: too few to project",
-                points.len()
-            ));
+            return Err(WebError::TooFewPoints(points.len()));
         }
         let width = points[0].embedding.len();
         let flat: Vec<f32> = points
             .iter()
             .flat_map(|p| p.embedding.iter().copied())
             .collect();
-        let pca = Pca::fit_flat(&flat, width, 3).map_err(|e| format!("PCA: {e}"))?;
+        let pca = Pca::fit_flat(&flat, width, 3).map_err(WebError::Pca)?;
         let props = self.rollouts.propositions();
         let mut counts = vec![0; props.len()];
         let mut figure_points = Vec::with_capacity(points.len());
         for p in points {
-            let projected = pca.project(&p.embedding).map_err(|e| format!("PCA: {e}"))?;
+            let projected = pca.project(&p.embedding).map_err(WebError::Pca)?;
             let spec_colour = match spec_units(&p.spec, self.rollouts.ranges()) {
                 Some((theta, d)) => Some(
                     hue_ramp(f64::from(theta), f64::from(d))
-                        .map_err(|e| e.to_string())?
+                        .map_err(WebError::Colour)?
                         .hex(),
                 ),
                 None => None,
@@ -243,12 +242,20 @@ mod tests {
     fn bad_counts_and_files_are_refused() {
         for episodes in [0, MAX_EPISODES + 1] {
             let err = EmbedSession::new(NAV1, 0, episodes).err().unwrap();
-            assert!(err.contains("episodes must lie in"), "{err}");
+            assert!(
+                matches!(err, WebError::OutOfRange { name: "episodes", got, .. } if got == episodes),
+                "{err}"
+            );
+            assert!(err.to_string().contains("episodes must lie in"), "{err}");
         }
-        assert!(EmbedSession::new(&NAV1[..100], 0, 1).is_err());
+        assert!(matches!(
+            EmbedSession::new(&NAV1[..100], 0, 1),
+            Err(WebError::Train(_))
+        ));
         assert!(EmbedSession::new(b"not a policy", 0, 1).is_err());
         let session = EmbedSession::new(NAV1, 0, 1).unwrap();
         let err = session.figure().unwrap_err();
-        assert!(err.contains("too few to project"), "{err}");
+        assert!(matches!(err, WebError::TooFewPoints(_)), "{err}");
+        assert!(err.to_string().contains("too few to project"), "{err}");
     }
 }

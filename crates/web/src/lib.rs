@@ -34,6 +34,7 @@
 pub mod analysis;
 pub mod automaton;
 pub mod embedding;
+mod error;
 pub mod playground;
 pub mod presentation;
 #[cfg(target_arch = "wasm32")]
@@ -47,6 +48,7 @@ pub mod world;
 
 pub use analysis::{Analysis, Failure, MAX_TREE_NODES, NodeKind, Outcome, TreeNode, analyze};
 pub use embedding::{EmbedFigure, EmbedProgress, EmbedSession};
+pub use error::{PropositionProblem, WebError};
 pub use playground::{HistoryEntry, Session, StepResult};
 pub use train::{Backend, Heatmap, Progress, SessionInfo, TrainSession};
 pub use world::{PolicyInfo, WorldSession, WorldState};
@@ -219,10 +221,10 @@ pub(crate) struct Done<T> {
 }
 
 /// `{ok: true, …}` for `Ok`, `{ok: false, error: {message, …}}` for `Err`.
-pub(crate) fn result_js<T: Serialize>(result: Result<T, String>) -> JsValue {
+pub(crate) fn result_js<T: Serialize>(result: Result<T, WebError>) -> JsValue {
     match result {
         Ok(value) => to_js(&Done { ok: true, value }),
-        Err(message) => to_js(&Failure::message(message)),
+        Err(e) => to_js(&Failure::message(e.to_string())),
     }
 }
 
@@ -232,7 +234,7 @@ struct StateResult {
     state: WorldState,
 }
 
-fn state_js(result: Result<WorldState, String>) -> JsValue {
+fn state_js(result: Result<WorldState, WebError>) -> JsValue {
     result_js(result.map(|state| StateResult { state }))
 }
 
@@ -258,7 +260,7 @@ impl WorldView {
     pub fn new(scenario: &str) -> Result<WorldView, JsError> {
         WorldSession::new(scenario)
             .map(|session| WorldView { session })
-            .map_err(|e| JsError::new(&e))
+            .map_err(JsError::from)
     }
 
     /// The first of `preferred` and the other scenarios that has every proposition of `text`,
@@ -301,8 +303,8 @@ impl WorldView {
     /// Sets `proposition`'s spec from an object such as `{kind: "area", d, theta_deg, r_d}`:
     /// `{ok, state}` or `{ok: false, error}` naming the bad field.
     pub fn set_spec(&mut self, proposition: &str, spec: JsValue) -> JsValue {
-        let spec: Result<siams_spec::SymbolSpec, String> =
-            serde_wasm_bindgen::from_value(spec).map_err(|e| format!("not a spec: {e}"));
+        let spec: Result<siams_spec::SymbolSpec, WebError> =
+            serde_wasm_bindgen::from_value(spec).map_err(|e| WebError::NotASpec(e.to_string()));
         state_js(spec.and_then(|spec| self.session.set_spec(proposition, spec)))
     }
 
@@ -393,7 +395,7 @@ impl Embedding {
         }
         EmbedSession::new(policy, u64::from(seed), count)
             .map(|session| Embedding { session })
-            .map_err(|e| JsError::new(&e))
+            .map_err(JsError::from)
     }
 
     /// Runs the next episode: `{ok, episodes, of, points}` or `{ok: false, error}`.

@@ -16,7 +16,7 @@ use siams_train::{ShardFuture, ShardPool, ShardWorker, TrainConfig};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen_futures::JsFuture;
 
-use crate::{Done, result_js, to_js};
+use crate::{Done, WebError, result_js, to_js};
 
 thread_local! {
     /// `compute(helper, request: Uint8Array) → Promise<Uint8Array>`, set by
@@ -85,8 +85,8 @@ impl ShardHelper {
     /// JSON): `{ok: true, helper}` or `{ok: false, error}`.
     pub fn create(config: String) -> JsValue {
         let made = siams_train::json::from_str::<TrainConfig>(&config)
-            .map_err(|e| format!("the configuration: {e}"))
-            .and_then(|c| ShardWorker::new(&c).map_err(|e| e.to_string()));
+            .map_err(WebError::Config)
+            .and_then(|c| ShardWorker::new(&c).map_err(WebError::Train));
         match made {
             Err(e) => result_js::<()>(Err(e)),
             Ok(worker) => {
@@ -108,7 +108,7 @@ impl ShardHelper {
     pub fn compute(&mut self, request: Vec<u8>) -> JsValue {
         match self.worker.compute(&request) {
             Ok(bytes) => Uint8Array::from(bytes.as_slice()).into(),
-            Err(e) => result_js::<()>(Err(e.to_string())),
+            Err(e) => result_js::<()>(Err(WebError::Train(e))),
         }
     }
 }

@@ -13,6 +13,8 @@ use burn::tensor::Device;
 use serde::Serialize;
 use siams_train::{TrainConfig, Trainer, UpdateMetrics};
 
+use crate::WebError;
+
 /// Which backend a session trains on, as the panel shows it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Backend {
@@ -119,8 +121,8 @@ pub struct SessionInfo {
 /// `state` observation — the page's one choice of its own, since pixels train at a few hundred
 /// steps a second on a CPU. The form's fields and selects are filled from it (web/train.js), so
 /// no default of a config is written in the page.
-pub fn form_defaults(scenario: &str) -> Result<TrainConfig, String> {
-    let scenario: siams_env::Scenario = scenario.parse().map_err(|e| format!("{e}"))?;
+pub fn form_defaults(scenario: &str) -> Result<TrainConfig, WebError> {
+    let scenario: siams_env::Scenario = scenario.parse()?;
     Ok(TrainConfig {
         scenario,
         obs: siams_env::ObsMode::State,
@@ -143,10 +145,9 @@ pub struct TrainSession {
 impl TrainSession {
     /// A new run of `config` (a [`TrainConfig`] as JSON; missing fields take their defaults)
     /// on `device`. An unknown field or a bad value is an error naming it.
-    pub fn new(config: &str, device: Device, backend: Backend) -> Result<TrainSession, String> {
-        let config: TrainConfig =
-            siams_train::json::from_str(config).map_err(|e| format!("the configuration: {e}"))?;
-        let trainer = Trainer::new_on(config, device).map_err(|e| e.to_string())?;
+    pub fn new(config: &str, device: Device, backend: Backend) -> Result<TrainSession, WebError> {
+        let config: TrainConfig = siams_train::json::from_str(config)?;
+        let trainer = Trainer::new_on(config, device)?;
         Ok(TrainSession::of(trainer, backend))
     }
 
@@ -178,21 +179,18 @@ impl TrainSession {
         bytes: &[u8],
         device: Device,
         backend: Backend,
-    ) -> Result<TrainSession, String> {
-        let trainer = Trainer::from_checkpoint_on(bytes, device).map_err(|e| e.to_string())?;
+    ) -> Result<TrainSession, WebError> {
+        let trainer = Trainer::from_checkpoint_on(bytes, device)?;
         Ok(TrainSession::of(trainer, backend))
     }
 
     /// One rollout and PPO update (and a curriculum test when due). After the step budget
     /// it is an error: raise it with [`TrainSession::set_total_steps`].
-    pub async fn step(&mut self) -> Result<Progress, String> {
+    pub async fn step(&mut self) -> Result<Progress, WebError> {
         if self.trainer.done() {
-            return Err(format!(
-                "the run reached its {} steps: raise the step budget to go on",
-                self.trainer.config().step_budget()
-            ));
+            return Err(WebError::BudgetReached(self.trainer.config().step_budget()));
         }
-        let metrics = self.trainer.step().await.map_err(|e| e.to_string())?;
+        let metrics = self.trainer.step().await?;
         Ok(Progress {
             metrics,
             done: self.trainer.done(),
@@ -212,8 +210,8 @@ impl TrainSession {
 
     /// The whole training state as checkpoint bytes (what "Save" downloads, and what the world
     /// view's policy loads).
-    pub async fn checkpoint(&self) -> Result<Vec<u8>, String> {
-        self.trainer.checkpoint().await.map_err(|e| e.to_string())
+    pub async fn checkpoint(&self) -> Result<Vec<u8>, WebError> {
+        Ok(self.trainer.checkpoint().await?)
     }
 
     /// Where the run stands.
@@ -303,7 +301,8 @@ pub(crate) mod tests {
             defaults.validate().unwrap();
         }
         let err = form_defaults("nav9").unwrap_err();
-        assert!(err.contains("nav9"), "{err}");
+        assert!(matches!(err, WebError::Env(_)), "{err}");
+        assert!(err.to_string().contains("nav9"), "{err}");
     }
 
     #[test]
@@ -344,7 +343,8 @@ pub(crate) mod tests {
             block_on(s.step()).unwrap();
         }
         let err = block_on(s.step()).unwrap_err();
-        assert!(err.contains("48 steps"), "{err}");
+        assert!(matches!(err, WebError::BudgetReached(48)), "{err}");
+        assert!(err.to_string().contains("48 steps"), "{err}");
         s.set_total_steps(64);
         assert!(block_on(s.step()).unwrap().done);
     }
@@ -364,6 +364,8 @@ pub(crate) mod tests {
         let err = TrainSession::from_checkpoint(&bytes[..bytes.len() / 2], device, backend)
             .err()
             .unwrap();
+        assert!(matches!(err, WebError::Train(_)), "{err}");
+        let err = err.to_string();
         assert!(err.contains("truncated") || err.contains("ends"), "{err}");
     }
 
@@ -371,7 +373,10 @@ pub(crate) mod tests {
     fn bad_configurations_name_the_field() {
         let bad = |json: &str| {
             let (device, backend) = cpu();
-            TrainSession::new(json, device, backend).err().unwrap()
+            TrainSession::new(json, device, backend)
+                .err()
+                .unwrap()
+                .to_string()
         };
         assert!(bad(r#"{"ppo": {"envs": 0}}"#).contains("ppo.envs"));
         assert!(bad(r#"{"methd": "care"}"#).contains("methd"));

@@ -14,18 +14,16 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen_futures::future_to_promise;
 
 use crate::train::{Backend, TrainSession};
-use crate::{Done, result_js, to_js};
+use crate::{Done, WebError, result_js, to_js};
 
 /// The device for `backend` (`auto`/`webgpu`: burn's wgpu runtime on the browser's WebGPU
 /// adapter, falling back to the CPU with the reason; `cpu`: burn flex, with `reason` saying why
 /// when the worker chose it for `auto`).
-async fn device_for(backend: &str, reason: Option<String>) -> Result<(Device, Backend), String> {
+async fn device_for(backend: &str, reason: Option<String>) -> Result<(Device, Backend), WebError> {
     match backend {
         "cpu" => Ok((Device::flex(), Backend::cpu(reason))),
         "auto" | "webgpu" => Ok(webgpu_or_cpu().await),
-        other => Err(format!(
-            "there is no backend `{other}`: use auto, webgpu or cpu"
-        )),
+        other => Err(WebError::NoSuchBackend(other.to_owned())),
     }
 }
 
@@ -75,10 +73,8 @@ pub struct Training {
 }
 
 /// Why a call found the session busy.
-const BUSY: &str = "the trainer is busy with another call";
-
 // A step holds the session's borrow across its awaits on purpose: the worker awaits one call
-// at a time, and a call that finds the session borrowed returns BUSY instead of waiting.
+// at a time, and a call that finds the session borrowed returns `WebError::Busy` instead of waiting.
 #[allow(clippy::await_holding_refcell_ref)]
 #[wasm_bindgen]
 impl Training {
@@ -114,7 +110,7 @@ impl Training {
         let columns_sent = self.columns_sent.clone();
         future_to_promise(async move {
             let Ok(mut s) = session.try_borrow_mut() else {
-                return Ok(result_js::<()>(Err(BUSY.to_owned())));
+                return Ok(result_js::<()>(Err(WebError::Busy)));
             };
             #[derive(Serialize)]
             struct Stepped {
@@ -141,7 +137,7 @@ impl Training {
         let session = self.session.clone();
         future_to_promise(async move {
             let Ok(s) = session.try_borrow() else {
-                return Ok(result_js::<()>(Err(BUSY.to_owned())));
+                return Ok(result_js::<()>(Err(WebError::Busy)));
             };
             Ok(match s.checkpoint().await {
                 Ok(bytes) => Uint8Array::from(bytes.as_slice()).into(),
@@ -156,7 +152,7 @@ impl Training {
     /// `{ok: true, info, heatmap}`, or `{ok: false, error}` while a step runs.
     pub fn set_helpers(&self, helpers: u32, compute: js_sys::Function) -> JsValue {
         let Ok(mut s) = self.session.try_borrow_mut() else {
-            return result_js::<()>(Err(BUSY.to_owned()));
+            return result_js::<()>(Err(WebError::Busy));
         };
         let pool = crate::shards::WorkerPool::new(helpers as usize, compute);
         s.set_shard_pool(Box::new(pool));
@@ -166,7 +162,7 @@ impl Training {
     /// Changes the step budget: `{ok: true, info, heatmap}`.
     pub fn set_total_steps(&self, total_steps: f64) -> JsValue {
         let Ok(mut s) = self.session.try_borrow_mut() else {
-            return result_js::<()>(Err(BUSY.to_owned()));
+            return result_js::<()>(Err(WebError::Busy));
         };
         s.set_total_steps(total_steps.max(0.0) as u64);
         self.columns_sent.set(s.heat_test_count());
@@ -175,7 +171,7 @@ impl Training {
 }
 
 /// `{ok: true, training, info, heatmap}` for a made session, else `{ok: false, error}`.
-fn wrap(made: Result<TrainSession, String>) -> JsValue {
+fn wrap(made: Result<TrainSession, WebError>) -> JsValue {
     match made {
         Err(e) => result_js::<()>(Err(e)),
         Ok(session) => {

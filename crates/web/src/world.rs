@@ -16,7 +16,7 @@
 
 use glam::Vec2;
 use serde::Serialize;
-use siams_env::{Action, Env, EnvError, ObsMode, Scenario, TaskEnv, target_of};
+use siams_env::{Action, Env, ObsMode, Scenario, TaskEnv, target_of};
 use siams_ltl::Status;
 use siams_policy::Method;
 use siams_render::{OBS_HEIGHT, OBS_WIDTH};
@@ -27,6 +27,7 @@ use crate::presentation::{
     MapColours, SpecField, area_colour, drive_keys, key_help, map_colours, spec_fields,
 };
 use crate::trace::{EpisodeTrace, TraceView};
+use crate::{PropositionProblem, WebError};
 
 /// How close to a disc's rim (m) a press must be to drag its radius rather than its centre.
 pub const RIM_GRAB: f32 = 0.2;
@@ -197,9 +198,9 @@ pub struct StepReport {
 impl WorldSession {
     /// The world of `scenario` (`nav1`, `nav2` or `arm`) with its propositions, reset with
     /// seed 0; an unknown name is an error.
-    pub fn new(scenario: &str) -> Result<Self, String> {
-        let scenario: Scenario = scenario.parse().map_err(|e: EnvError| e.to_string())?;
-        let env = TaskEnv::new(scenario, ObsMode::Pixels).map_err(|e| e.to_string())?;
+    pub fn new(scenario: &str) -> Result<Self, WebError> {
+        let scenario: Scenario = scenario.parse()?;
+        let env = TaskEnv::new(scenario, ObsMode::Pixels)?;
         let trace = EpisodeTrace::new(env.store(), env.task());
         let mut session = WorldSession {
             env,
@@ -243,8 +244,8 @@ impl WorldSession {
 
     /// Sets the task to `text` and restarts the episode with the current seed. A formula that
     /// does not parse or names a proposition this scenario lacks is an error; nothing changes.
-    pub fn set_formula(&mut self, text: &str) -> Result<WorldState, String> {
-        self.env.set_formula(text).map_err(|e| e.to_string())?;
+    pub fn set_formula(&mut self, text: &str) -> Result<WorldState, WebError> {
+        self.env.set_formula(text)?;
         Ok(self.reset(self.seed))
     }
 
@@ -268,13 +269,8 @@ impl WorldSession {
 
     /// Takes one step with `action`. A bad action, or a step after the episode ended, is an
     /// error and changes nothing.
-    pub fn step(&mut self, action: Action) -> Result<StepReport, String> {
-        let step = self.env.step(&action).map_err(|e| match e {
-            EnvError::EpisodeOver => {
-                "the episode is over: press Reset (or change the task) to play again".to_owned()
-            }
-            other => other.to_string(),
-        })?;
+    pub fn step(&mut self, action: Action) -> Result<StepReport, WebError> {
+        let step = self.env.step(&action)?;
         self.last_reward = Some(step.reward);
         self.trace.push(self.env.store(), &self.env.symbols());
         Ok(StepReport {
@@ -284,23 +280,20 @@ impl WorldSession {
     }
 
     /// Takes the step `key` stands for; a key that stands for nothing is an error.
-    pub fn key(&mut self, key: &str) -> Result<StepReport, String> {
-        let action = self.action_for_key(key).ok_or_else(|| {
-            format!(
-                "the key `{key}` does nothing in the {} world",
-                self.env.scenario().world_name()
-            )
-        })?;
+    pub fn key(&mut self, key: &str) -> Result<StepReport, WebError> {
+        let action = self
+            .action_for_key(key)
+            .ok_or_else(|| WebError::NoSuchKey {
+                key: key.to_owned(),
+                world: self.env.scenario().world_name(),
+            })?;
         self.step(action)
     }
 
     /// Takes the scripted controller's step towards the next symbol's region ("autopilot");
     /// an error when there is no next symbol.
-    pub fn autopilot(&mut self) -> Result<StepReport, String> {
-        let target = self
-            .env
-            .target()
-            .ok_or("there is no next symbol to walk to")?;
+    pub fn autopilot(&mut self) -> Result<StepReport, WebError> {
+        let target = self.env.target().ok_or(WebError::NoNextSymbol)?;
         let action = self.env.world().scripted_action(&target);
         self.step(action)
     }
@@ -308,9 +301,9 @@ impl WorldSession {
     /// Loads the policy of a checkpoint or policy file to drive the agent (sampled actions
     /// follow `seed`). A file that does not read, or whose policy was trained on another world
     /// or scenario, is an error, and the previous policy stays.
-    pub fn set_policy(&mut self, checkpoint: &[u8], seed: u64) -> Result<PolicyInfo, String> {
-        let agent = Agent::from_bytes(checkpoint, seed).map_err(|e| e.to_string())?;
-        agent.check(&self.env).map_err(|e| e.to_string())?;
+    pub fn set_policy(&mut self, checkpoint: &[u8], seed: u64) -> Result<PolicyInfo, WebError> {
+        let agent = Agent::from_bytes(checkpoint, seed)?;
+        agent.check(&self.env)?;
         let c = agent.config();
         let info = PolicyInfo {
             method: c.method,
@@ -334,14 +327,9 @@ impl WorldSession {
 
     /// Takes the loaded policy's step on the current formula and specs; an error when no
     /// policy is loaded or the episode is over.
-    pub fn policy_step(&mut self) -> Result<StepReport, String> {
-        let agent = self
-            .agent
-            .as_mut()
-            .ok_or("no policy is loaded: train one, or load a checkpoint")?;
-        let action = now_or_never(agent.act(&mut self.env))
-            .ok_or("the policy's device needs asynchronous reads")?
-            .map_err(|e| e.to_string())?;
+    pub fn policy_step(&mut self) -> Result<StepReport, WebError> {
+        let agent = self.agent.as_mut().ok_or(WebError::NoPolicy)?;
+        let action = now_or_never(agent.act(&mut self.env)).ok_or(WebError::NotAtOnce)??;
         self.step(action)
     }
 
@@ -349,14 +337,10 @@ impl WorldSession {
     /// over `cells` × `cells` ([`Agent::value_map`], what `siams value-map` draws), with each
     /// cell's colour on the value ramp; an error when no policy is loaded or `cells` is out of
     /// range. The episode is left as it was.
-    pub fn value_map(&mut self, cells: usize) -> Result<ValueOverlay, String> {
-        let agent = self
-            .agent
-            .as_mut()
-            .ok_or("no policy is loaded: train one, or load a checkpoint")?;
+    pub fn value_map(&mut self, cells: usize) -> Result<ValueOverlay, WebError> {
+        let agent = self.agent.as_mut().ok_or(WebError::NoPolicy)?;
         let map = now_or_never(agent.value_map(&mut self.env, ValueGrid::square(cells)))
-            .ok_or("the policy's device needs asynchronous reads")?
-            .map_err(|e| e.to_string())?;
+            .ok_or(WebError::NotAtOnce)??;
         let colours = map
             .cells
             .iter()
@@ -372,20 +356,22 @@ impl WorldSession {
 
     /// Sets `proposition`'s spec (from the fields or a drag); an invalid spec is an error naming
     /// the field, and nothing changes.
-    pub fn set_spec(&mut self, proposition: &str, spec: SymbolSpec) -> Result<WorldState, String> {
-        self.env
-            .set_spec(proposition, spec)
-            .map_err(|e| e.to_string())?;
+    pub fn set_spec(
+        &mut self,
+        proposition: &str,
+        spec: SymbolSpec,
+    ) -> Result<WorldState, WebError> {
+        self.env.set_spec(proposition, spec)?;
         Ok(self.state())
     }
 
     /// Moves a navigation disc's centre to the floor point `(x, y)`: `(d, θ)` from the anchor,
     /// clamped to the ranges (`r_d` kept). An error for cone or reach specs.
-    pub fn drag_area(&mut self, proposition: &str, x: f32, y: f32) -> Result<WorldState, String> {
+    pub fn drag_area(&mut self, proposition: &str, x: f32, y: f32) -> Result<WorldState, WebError> {
         let (anchor, area) = self.planar_area(proposition)?;
         let v = Vec2::new(x, y) - anchor.position;
         if !v.is_finite() {
-            return Err("the drag position is not a finite point".into());
+            return Err(WebError::NotAFinitePoint);
         }
         let theta = libm::atan2f(anchor.normal.perp_dot(v), anchor.normal.dot(v));
         let dragged = SymbolSpec::Area(siams_spec::AreaSpec {
@@ -400,11 +386,11 @@ impl WorldSession {
     /// Moves a navigation disc's rim through the floor point `(x, y)`: `r_d` becomes its
     /// distance from the disc's centre, clamped to the ranges (with the paper's ranges `r_d` is
     /// fixed at 1).
-    pub fn drag_rim(&mut self, proposition: &str, x: f32, y: f32) -> Result<WorldState, String> {
+    pub fn drag_rim(&mut self, proposition: &str, x: f32, y: f32) -> Result<WorldState, WebError> {
         let (anchor, area) = self.planar_area(proposition)?;
         let r_d = area.centre(&anchor).distance(Vec2::new(x, y));
         if !r_d.is_finite() {
-            return Err("the drag position is not a finite point".into());
+            return Err(WebError::NotAFinitePoint);
         }
         let dragged = SymbolSpec::Area(siams_spec::AreaSpec { r_d, ..area });
         let clamped = self.env.ranges().clamp(&dragged);
@@ -438,7 +424,7 @@ impl WorldSession {
 
     /// Switches between the paper's spec ranges and [`explore_ranges`]. Going back to the
     /// paper's clamps every spec into them first.
-    pub fn set_paper_ranges(&mut self, paper: bool) -> Result<WorldState, String> {
+    pub fn set_paper_ranges(&mut self, paper: bool) -> Result<WorldState, WebError> {
         if paper {
             let ranges = SpecRanges::default();
             let clamped: Vec<(String, SymbolSpec)> = self
@@ -451,13 +437,11 @@ impl WorldSession {
                 })
                 .collect();
             for (name, spec) in clamped {
-                self.env.set_spec(&name, spec).map_err(|e| e.to_string())?;
+                self.env.set_spec(&name, spec)?;
             }
-            self.env.set_ranges(ranges).map_err(|e| e.to_string())?;
+            self.env.set_ranges(ranges)?;
         } else {
-            self.env
-                .set_ranges(explore_ranges())
-                .map_err(|e| e.to_string())?;
+            self.env.set_ranges(explore_ranges())?;
         }
         self.paper_ranges = paper;
         Ok(self.state())
@@ -568,24 +552,26 @@ impl WorldSession {
     fn planar_area(
         &self,
         proposition: &str,
-    ) -> Result<(siams_spec::PlanarAnchor, siams_spec::AreaSpec), String> {
+    ) -> Result<(siams_spec::PlanarAnchor, siams_spec::AreaSpec), WebError> {
+        let problem = |problem| WebError::Proposition {
+            proposition: proposition.to_owned(),
+            problem,
+        };
         let prop = self
             .env
             .store()
             .lookup_prop(proposition)
             .filter(|p| self.env.propositions().contains(p))
-            .ok_or_else(|| format!("`{proposition}` is not a proposition of this scenario"))?;
+            .ok_or_else(|| problem(PropositionProblem::NotInScenario))?;
         let binding = self
             .env
             .bindings()
             .iter()
             .find(|b| b.prop == prop)
-            .ok_or_else(|| format!("`{proposition}` has no spec"))?;
+            .ok_or_else(|| problem(PropositionProblem::NoSpec))?;
         match (&binding.anchor, &binding.spec) {
             (Anchor::Planar(anchor), SymbolSpec::Area(area)) => Ok((*anchor, *area)),
-            _ => Err(format!(
-                "`{proposition}` has no detectable area to drag (only letter areas move)"
-            )),
+            _ => Err(problem(PropositionProblem::NotDraggable)),
         }
     }
 }

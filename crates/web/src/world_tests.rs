@@ -6,6 +6,7 @@ use siams_env::Action;
 use siams_ltl::Status;
 use siams_spec::{AreaSpec, SymbolSpec};
 
+use crate::WebError;
 use crate::world::{WorldSession, explore_ranges};
 
 /// The key path the Playwright tests replay (tests/browser/fixtures).
@@ -129,7 +130,11 @@ fn keys_map_to_each_worlds_actions() {
     assert_eq!(arm.action_for_key("ArrowUp"), None);
     let mut s = nav();
     let err = s.key("x").unwrap_err();
-    assert!(err.contains("`x`"), "{err}");
+    assert!(
+        matches!(&err, WebError::NoSuchKey { key, .. } if key == "x"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("`x`"), "{err}");
     assert_eq!(s.state().steps, 0);
 }
 
@@ -159,7 +164,8 @@ fn finished_episodes_refuse_steps_until_reset() {
     let f = fixture();
     assert_eq!(replay(&mut s, &f), Status::True);
     let err = s.key("ArrowUp").unwrap_err();
-    assert!(err.contains("Reset"), "{err}");
+    assert!(matches!(err, WebError::EpisodeOver), "{err}");
+    assert!(err.to_string().contains("Reset"), "{err}");
     s.reset(1);
     assert!(s.key("ArrowUp").is_ok());
 }
@@ -170,14 +176,18 @@ fn bad_formulas_and_specs_change_nothing() {
     s.set_formula("F reach_redbox").unwrap();
     let before = s.state();
     let err = s.set_formula("F read_meter").unwrap_err();
-    assert!(err.contains("read_meter"), "{err}");
+    assert!(matches!(err, WebError::Env(_)), "{err}");
+    assert!(err.to_string().contains("read_meter"), "{err}");
     assert!(s.set_formula("F (").is_err());
     let bad = SymbolSpec::Area(AreaSpec {
         d: 0.2,
         theta_deg: 0.0,
         r_d: 1.0,
     });
-    let err = s.set_spec("check_letter_right", bad).unwrap_err();
+    let err = s
+        .set_spec("check_letter_right", bad)
+        .unwrap_err()
+        .to_string();
     assert!(err.contains('d'), "{err}");
     assert!(s.set_spec("nonsense", bad).is_err());
     assert!(
@@ -291,7 +301,8 @@ fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
     let mut s = nav();
     s.set_formula("F check_letter_left").unwrap();
     let err = s.policy_step().unwrap_err();
-    assert!(err.contains("no policy"), "{err}");
+    assert!(matches!(err, WebError::NoPolicy), "{err}");
+    assert!(err.to_string().contains("no policy"), "{err}");
     let info = s.set_policy(&bytes, 1).unwrap();
     assert_eq!(
         (info.scenario.name(), info.obs),
@@ -307,7 +318,7 @@ fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
         match s.policy_step() {
             Ok(report) => moved |= report.state.agent != start.agent,
             Err(e) => {
-                assert!(e.contains("episode is over"), "{e}");
+                assert!(matches!(e, WebError::EpisodeOver), "{e}");
                 break;
             }
         }
@@ -320,12 +331,12 @@ fn a_loaded_policy_drives_the_agent_and_keeps_driving_after_a_drag() {
 fn a_policy_of_another_world_or_a_bad_file_is_refused_and_the_old_one_stays() {
     let bytes = nav1_checkpoint();
     let mut arm = WorldSession::new("arm").unwrap();
-    let err = arm.set_policy(&bytes, 0).unwrap_err();
+    let err = arm.set_policy(&bytes, 0).unwrap_err().to_string();
     assert!(err.contains("nav scenario nav1"), "{err}");
     let mut s = nav();
     s.set_policy(&bytes, 0).unwrap();
     let err = s.set_policy(&bytes[..64], 0).unwrap_err();
-    assert!(!err.is_empty());
+    assert!(matches!(err, WebError::Train(_)), "{err}");
     assert!(s.policy_step().is_ok(), "the first policy stays");
 }
 
@@ -389,5 +400,10 @@ fn the_value_overlay_is_the_native_value_map_with_its_colours() {
             assert_eq!(colour.as_deref(), Some("#fde725"));
         }
     }
-    assert!(s.value_map(0).unwrap_err().contains("value map: 0 columns"));
+    assert!(
+        s.value_map(0)
+            .unwrap_err()
+            .to_string()
+            .contains("value map: 0 columns")
+    );
 }
