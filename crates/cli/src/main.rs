@@ -292,9 +292,12 @@ struct PlotArgs {
     /// The directory holding run folders (at any depth).
     #[arg(long)]
     runs: PathBuf,
-    /// Where the figures go (PNG and SVG).
+    /// Where the figures go (PNG).
     #[arg(long)]
     out: PathBuf,
+    /// Also write each figure as SVG (large for nav2's heatmaps: about 3 MB each).
+    #[arg(long)]
+    svg: bool,
 }
 
 /// The arguments of `siams embed`.
@@ -624,7 +627,7 @@ fn run(cli: Cli, out: &mut dyn Write) -> Result<()> {
         ),
         Command::Train(args) => run_train(args, out),
         Command::ProbeDevice { device } => device.probe_here(),
-        Command::Plot(args) => plot::plot(&args.runs, &args.out, out),
+        Command::Plot(args) => plot::plot(&args.runs, &args.out, args.svg, out),
         Command::ValueMap(args) => value_map::value_map(
             &value_map::ValueMapRequest {
                 checkpoint: &args.checkpoint,

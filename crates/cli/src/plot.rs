@@ -1,5 +1,5 @@
-//! `siams plot --runs DIR --out DIR`: the figures of the paper's experiments from run folders,
-//! each as PNG and SVG.
+//! `siams plot --runs DIR --out DIR [--svg]`: the figures of the paper's experiments from run
+//! folders, each as PNG (and SVG with `--svg`).
 //!
 //! - `curves-SCENARIO`: the curriculum tests' mean success against environment steps, one
 //!   line per row of `siams table` (method, or whatever else tells the runs apart), the mean
@@ -27,9 +27,9 @@ use crate::files::check_output_folder;
 use crate::output::{bad_input, write_json_line};
 use crate::table::{RunFolder, read_runs, row_keys, row_label};
 
-/// Draws every figure of the runs under `runs_dir` into `out_dir`; prints one JSON line per
-/// figure (`{"figure", "png", "svg"}`).
-pub fn plot(runs_dir: &Path, out_dir: &Path, out: &mut dyn Write) -> Result<()> {
+/// Draws every figure of the runs under `runs_dir` into `out_dir` as PNG (and SVG when `svg`);
+/// prints one JSON line per figure (`{"figure", "png", "svg"}`, `svg` null without it).
+pub fn plot(runs_dir: &Path, out_dir: &Path, svg: bool, out: &mut dyn Write) -> Result<()> {
     check_output_folder(out_dir)?;
     let runs = read_runs(runs_dir)?;
     if runs.is_empty() {
@@ -53,7 +53,7 @@ pub fn plot(runs_dir: &Path, out_dir: &Path, out: &mut dyn Write) -> Result<()> 
         let curves = learning_curves(scenario, &rows);
         if !curves.series.is_empty() {
             let stem = out_dir.join(format!("curves-{scenario}"));
-            report(out, "curves", curves.write(&stem, None))?;
+            write_figure(out, "curves", &curves, &stem, svg)?;
         }
         for (label, members) in &rows {
             let heatmap = heatmap(scenario, label, members)?;
@@ -61,22 +61,35 @@ pub fn plot(runs_dir: &Path, out_dir: &Path, out: &mut dyn Write) -> Result<()> 
                 continue;
             }
             let stem = out_dir.join(format!("heatmap-{scenario}-{}", file_part(label)));
-            report(out, "heatmap", heatmap.write(&stem, None))?;
+            write_figure(out, "heatmap", &heatmap, &stem, svg)?;
         }
     }
     Ok(())
 }
 
-fn report(
+/// Writes `fig` (the `figure` kind) at `stem.png`, and at `stem.svg` when `svg`, in its
+/// default size; prints its JSON line.
+fn write_figure(
     out: &mut dyn Write,
     figure: &str,
-    written: Result<[std::path::PathBuf; 2], siams_report::ReportError>,
+    fig: &impl Figure,
+    stem: &Path,
+    svg: bool,
 ) -> Result<()> {
-    let [png, svg] = written.map_err(|e| anyhow!("drawing the {figure}: {e}"))?;
+    let drawing = |e| anyhow!("drawing the {figure}: {e}");
+    let size = fig.default_size();
+    let png = stem.with_extension("png");
+    fig.write_png(&png, size).map_err(drawing)?;
+    let svg = if svg {
+        let path = stem.with_extension("svg");
+        fig.write_svg(&path, size).map_err(drawing)?;
+        Some(path.display().to_string())
+    } else {
+        None
+    };
     write_json_line(
         out,
-        &json!({"figure": figure, "png": png.display().to_string(),
-                "svg": svg.display().to_string()}),
+        &json!({"figure": figure, "png": png.display().to_string(), "svg": svg}),
     )
 }
 

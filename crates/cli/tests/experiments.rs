@@ -241,10 +241,25 @@ fn a_tiny_sweep_trains_evaluates_skips_resumes_and_reports() {
         .collect();
     assert_eq!(kinds, ["curves", "heatmap", "heatmap"], "{figures:?}");
     for f in &figures {
-        for key in ["png", "svg"] {
-            let file = PathBuf::from(f[key].as_str().unwrap());
-            assert!(std::fs::metadata(&file).unwrap().len() > 100, "{file:?}");
-        }
+        let file = PathBuf::from(f["png"].as_str().unwrap());
+        assert!(std::fs::metadata(&file).unwrap().len() > 100, "{file:?}");
+        assert!(f["svg"].is_null(), "no SVG unless asked: {f}");
+        assert!(!file.with_extension("svg").exists());
+    }
+    // SVG on request, beside the same PNGs.
+    let with_svg = lines(&[
+        "plot",
+        "--runs",
+        path(&out),
+        "--out",
+        path(&figures_dir),
+        "--svg",
+    ]);
+    assert_eq!(with_svg.len(), figures.len());
+    for (f, again) in figures.iter().zip(&with_svg) {
+        assert_eq!(f["png"], again["png"]);
+        let file = PathBuf::from(again["svg"].as_str().unwrap());
+        assert!(std::fs::metadata(&file).unwrap().len() > 100, "{file:?}");
     }
 
     // Fig. 6 from one checkpoint.
