@@ -33,7 +33,7 @@ pub fn matmul(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
 }
 
 /// [`matmul`] by gemm's kernels, on every target (natively [`matmul`] is this; the
-/// benchmark of `tools/wasm-matmul-bench` calls it in wasm). The shapes are checked and
+/// benchmark in `docs/results/bench/wasm-gemm-2026-12-21/wasm-matmul-bench` calls it in wasm). The shapes are checked and
 /// none is empty.
 pub fn gemm_product(dst: &mut [f32], a: MatRef<'_>, b: MatRef<'_>, accumulate: bool) {
     let (m, k, n) = (a.rows, a.cols, b.cols);

@@ -1,6 +1,6 @@
 // The state network's linear products timed alone in wasm (Node's V8): gemm's simd128 kernel
 // against siams-kernels' 4×8 lanes block, GFLOP/s. Build the module as
-// tools/wasm-matmul-bench's README says, then: node state-products.mjs PATH/wasm_matmul_bench.wasm
+// ../wasm-gemm-2026-12-21/README.md says, then: node state-products.mjs PATH/wasm_matmul_bench.wasm
 import { readFileSync } from 'node:fs';
 const { instance } = await WebAssembly.instantiate(readFileSync(process.argv[2]), {});
 const ex = instance.exports;

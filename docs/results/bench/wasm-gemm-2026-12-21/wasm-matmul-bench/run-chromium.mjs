@@ -4,7 +4,7 @@
 // Usage: node run-chromium.mjs target/wasm32-unknown-unknown/release/wasm_matmul_bench.wasm
 import { readFileSync } from 'node:fs';
 
-import { launch } from '../../tests/browser/harness.mjs';
+import { launch } from '../../../../../tests/browser/harness.mjs';
 
 const ORIGIN = 'http://wasm-matmul-bench.invalid';
 const files = {
