@@ -3,26 +3,13 @@
 //! depends on (normal, dev and build dependencies, from `cargo metadata`). A dependency added or
 //! dropped without the map changing fails here.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::process::Command;
+mod common;
 
-use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The workspace's packages by name, each with the internal packages it depends on.
 fn workspace_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let output = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo metadata runs");
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let metadata: Value = serde_json::from_slice(&output.stdout).unwrap();
-    let packages = metadata["packages"].as_array().unwrap();
+    let packages = common::workspace_packages();
     let names: BTreeSet<String> = packages
         .iter()
         .map(|p| p["name"].as_str().unwrap().to_owned())

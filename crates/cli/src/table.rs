@@ -768,6 +768,24 @@ fn add_significance(rows: &mut [Row]) {
     }
 }
 
+/// A Markdown table's header row and its rule.
+fn markdown_header(header: &[String]) -> String {
+    format!(
+        "| {} |\n|{}\n",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    )
+}
+
+/// The cells of `row`'s keys (method, and whatever else tells the rows apart).
+fn key_cells(table: &Table, row: &Row) -> Vec<String> {
+    table
+        .row_keys
+        .iter()
+        .map(|k| key_text(row.keys.get(k)))
+        .collect()
+}
+
 /// The table as Markdown: one column per key, then per scenario its training-specs and
 /// held-out-specs cells.
 pub fn markdown(table: &Table) -> String {
@@ -789,17 +807,9 @@ pub fn markdown(table: &Table) -> String {
             }
         }
     }
-    let mut out = format!(
-        "| {} |\n|{}\n",
-        header.join(" | "),
-        "---|".repeat(header.len())
-    );
+    let mut out = markdown_header(&header);
     for row in &table.rows {
-        let mut cells: Vec<String> = table
-            .row_keys
-            .iter()
-            .map(|k| key_text(row.keys.get(k)))
-            .collect();
+        let mut cells = key_cells(table, row);
         for (scenario, specs) in &columns {
             cells.push(
                 row.cells
@@ -866,17 +876,10 @@ pub fn markdown(table: &Table) -> String {
             .iter()
             .map(|s| format!("{s}: steps to finish the curriculum")),
     );
-    out.push_str(&format!(
-        "\n| {} |\n|{}\n",
-        header.join(" | "),
-        "---|".repeat(header.len())
-    ));
+    out.push('\n');
+    out.push_str(&markdown_header(&header));
     for row in &table.rows {
-        let mut cells: Vec<String> = table
-            .row_keys
-            .iter()
-            .map(|k| key_text(row.keys.get(k)))
-            .collect();
+        let mut cells = key_cells(table, row);
         for scenario in &table.scenarios {
             cells.push(row.completion.get(scenario.name()).map_or_else(
                 || "–".to_owned(),

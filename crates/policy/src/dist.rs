@@ -12,7 +12,7 @@ use burn::tensor::activation::{log_softmax, softmax};
 use burn::tensor::{Device, Int, Tensor, TensorData};
 use rand::Rng;
 
-use crate::error::PolicyError;
+use crate::error::{PolicyError, check_shape};
 
 /// `ln(2π) / 2`.
 const HALF_LN_2PI: f32 = 0.918_938_5;
@@ -109,12 +109,14 @@ impl DistParams {
         let [b, n] = self.noise_shape();
         match (self, actions) {
             (DistParams::Categorical { logits }, Actions::Discrete(a)) => {
-                check_dims("actions", &a.dims(), &[b], || format!("[{b}]"))?;
+                check_shape("actions", &a.dims(), &[Some(b)], || format!("[{b}]"))?;
                 let logp = log_softmax(logits.clone(), 1);
                 Ok(logp.gather(1, a.clone().reshape([b, 1])).reshape([b]))
             }
             (DistParams::Gaussian { mean, log_std }, Actions::Continuous(a)) => {
-                check_dims("actions", &a.dims(), &[b, n], || format!("[{b}, {n}]"))?;
+                check_shape("actions", &a.dims(), &[Some(b), Some(n)], || {
+                    format!("[{b}, {n}]")
+                })?;
                 let z = (a.clone() - mean.clone()) * log_std.clone().neg().exp();
                 let per_dim = z.square().mul_scalar(-0.5) - log_std.clone() - HALF_LN_2PI;
                 Ok(per_dim.sum_dim(1).reshape([b]))
@@ -148,7 +150,9 @@ impl DistParams {
     /// [`noise_kind`](Self::noise_kind). The same noise gives the same actions.
     pub fn sample(&self, noise: Tensor<2>) -> Result<Actions, PolicyError> {
         let [b, n] = self.noise_shape();
-        check_dims("noise", &noise.dims(), &[b, n], || format!("[{b}, {n}]"))?;
+        check_shape("noise", &noise.dims(), &[Some(b), Some(n)], || {
+            format!("[{b}, {n}]")
+        })?;
         Ok(match self {
             DistParams::Categorical { logits } => {
                 let u = noise.clamp(UNIFORM_EPS, 1.0 - UNIFORM_EPS);
@@ -209,23 +213,6 @@ pub fn draw_noise(
         }
     }
     Tensor::from_data(TensorData::new(v, shape), device)
-}
-
-fn check_dims(
-    tensor: &'static str,
-    actual: &[usize],
-    expected: &[usize],
-    written: impl FnOnce() -> String,
-) -> Result<(), PolicyError> {
-    if actual == expected {
-        Ok(())
-    } else {
-        Err(PolicyError::Shape {
-            tensor,
-            actual: actual.to_vec(),
-            expected: written(),
-        })
-    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{FONT, Figure, draw_err, format_si, padded, palette, sealed};
+use super::{FONT, Figure, draw_err, format_si, grid_mesh, padded, palette, sealed, xy_chart};
 use crate::error::ReportError;
 
 /// Learning curves of several methods (e.g. success rate against environment steps).
@@ -119,22 +119,12 @@ impl sealed::Draw for Curves {
         };
 
         let (w, _) = root.dim_in_pixel();
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(58)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .light_line_style(BLACK.mix(0.06))
-            .bold_line_style(BLACK.mix(0.15))
+        let mut chart = xy_chart(root, Some(&self.title), (x0..x1, y0..y1), (42, 58))?;
+        grid_mesh(&mut chart)
             .x_labels((w / 100).max(2) as usize)
             .x_label_formatter(&|x| format_si(*x))
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
-            .label_style((FONT, 12))
             .axis_desc_style((FONT, 13))
             .draw()
             .map_err(draw_err)?;

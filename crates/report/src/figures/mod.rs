@@ -11,7 +11,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -246,6 +248,38 @@ fn draw_colour_bar_on<DB: DrawingBackend>(
     }
     chart.draw_series(bands).map_err(draw_err)?;
     Ok(())
+}
+
+/// A chart of `x × y` on `area`, with the figures' margin, its label areas (`x_labels`,
+/// `y_labels` pixels) and `caption` over it when there is one.
+fn xy_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: Option<&str>,
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    (x_labels, y_labels): (u32, u32),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, ReportError> {
+    let mut builder = ChartBuilder::on(area);
+    if let Some(caption) = caption {
+        builder.caption(caption, (FONT, 20));
+    }
+    builder
+        .margin(12)
+        .x_label_area_size(x_labels)
+        .y_label_area_size(y_labels)
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)
+}
+
+/// `chart`'s mesh with the figures' grid lines and tick labels; the caller adds its axis
+/// descriptions and draws it.
+fn grid_mesh<'a, 'b, DB: DrawingBackend>(
+    chart: &'b mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> MeshStyle<'a, 'b, RangedCoordf64, RangedCoordf64, DB> {
+    let mut mesh = chart.configure_mesh();
+    mesh.light_line_style(BLACK.mix(0.06))
+        .bold_line_style(BLACK.mix(0.15))
+        .label_style((FONT, 12));
+    mesh
 }
 
 fn draw_err<E: std::fmt::Display>(e: E) -> ReportError {

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{FONT, Figure, Rgb, draw_err, padded, palette, sealed, truncate};
+use super::{FONT, Figure, Rgb, draw_err, grid_mesh, padded, palette, sealed, truncate, xy_chart};
 use crate::error::ReportError;
 
 /// Pitch of the fixed 3-D view, in radians (how far the view looks down on the x–z plane).
@@ -263,19 +263,10 @@ impl sealed::Draw for ScatterPlane<'_> {
         let (y0, y1) = s.axis_range(1);
         let (x0, x1) = padded(x0, x1, 0.05);
         let (y0, y1) = padded(y0, y1, 0.05);
-        let mut chart = ChartBuilder::on(&plot)
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .light_line_style(BLACK.mix(0.06))
-            .bold_line_style(BLACK.mix(0.15))
+        let mut chart = xy_chart(&plot, None, (x0..x1, y0..y1), (40, 55))?;
+        grid_mesh(&mut chart)
             .x_desc("PC1")
             .y_desc("PC2")
-            .label_style((FONT, 12))
             .draw()
             .map_err(draw_err)?;
         let radius = s.radius();

@@ -250,21 +250,14 @@ fn mean_losses(values: &[Vec<f32>], parameters_finite: bool) -> UpdateLosses {
         }
         count += 1;
     }
-    let [
-        policy_loss,
-        value_loss,
-        entropy,
-        approx_kl,
-        clip_frac,
-        grad_norm,
-    ] = sums.map(|s| s / count.max(1) as f32);
+    let means = sums.map(|s| s / count.max(1) as f32);
     UpdateLosses {
-        policy_loss,
-        value_loss,
-        entropy,
-        approx_kl,
-        clip_frac,
-        grad_norm,
+        policy_loss: means[0],
+        value_loss: means[1],
+        entropy: means[2],
+        approx_kl: means[3],
+        clip_frac: means[4],
+        grad_norm: means[5],
         parameters_finite,
     }
 }
