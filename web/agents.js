@@ -42,7 +42,7 @@ const steps = (n) => (n >= 1e6 ? `${(n / 1e6).toFixed(1)} M` : n.toLocaleString(
  * What a policy is, in words: `{label, about}` for the world view's policy line and the
  * "trained on" line below it.
  *
- * @param {{method: string, obs: string, scenario: string, seed: number, about: object}} info
+ * @param {{method: string, obs: string, scenario: string, seed: number, about: Record<string, any>}} info
  *   the world's `set_policy` result.
  * @param {string} origin where it comes from ("shipped", "from the training panel").
  */

@@ -39,8 +39,6 @@ function guardBox(x, y, text) {
   return { x0: x - w / 2, x1: x + w / 2, y0: y - GUARD_H + 3, y1: y + 3 };
 }
 
-const overlap = (a, b) => a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
-
 /** How much of `a` and `b` overlaps (px²). */
 const shared = (a, b) => Math.max(0, Math.min(a.x1, b.x1) - Math.max(a.x0, b.x0))
   * Math.max(0, Math.min(a.y1, b.y1) - Math.max(a.y0, b.y0));
@@ -65,6 +63,34 @@ function placeGuards(guards, stateBoxes) {
     taken.push(best.box);
   }
   return taken;
+}
+
+/**
+ * The path of an edge from the state box centred at `[x1, y1]` to the one at `[x2, y2]`, and
+ * where its guard is written: a loop over the box's top edge when it goes back to the same
+ * state (`loop`), else a curve with its guard at the `k`-th of `LABEL_AT` along it (`k`: how
+ * many edges leaving the same state came before).
+ *
+ * @returns {{path: string, label: [number, number]}}
+ */
+function edgeShape([x1, y1], [x2, y2], loop, k) {
+  if (loop) {
+    // A loop over the box's top edge.
+    const top = y1 - BOX_H / 2;
+    const path = `M ${x1 - 18} ${top} C ${x1 - 30} ${top - 34}, ${x1 + 30} ${top - 34}, ${x1 + 18} ${top}`;
+    return { path, label: [x1, top - 30] };
+  }
+  // From the box's right edge to the target's left edge (or the facing edges).
+  const forward = x2 > x1;
+  const sx = forward ? x1 + BOX_W / 2 : x1;
+  const sy = forward ? y1 : y1 + (y2 > y1 ? BOX_H / 2 : -BOX_H / 2);
+  const tx = forward ? x2 - BOX_W / 2 : x2;
+  const ty = forward ? y2 : y2 + (y2 > y1 ? -BOX_H / 2 : BOX_H / 2);
+  const bend = forward ? 0 : 40;
+  const [cx, cy] = [(sx + tx) / 2 + bend, (sy + ty) / 2];
+  const t = LABEL_AT[k % LABEL_AT.length];
+  const at = (a, c, b) => (1 - t) * (1 - t) * a + 2 * (1 - t) * t * c + t * t * b;
+  return { path: `M ${sx} ${sy} Q ${cx} ${cy} ${tx} ${ty}`, label: [at(sx, cx, tx), at(sy, cy, ty) - 4] };
 }
 
 /**
@@ -100,33 +126,12 @@ export function drawAutomaton(container, view) {
   const leaving = new Map(); // state → how many of its edges have been drawn
   const placed = []; // the guards, {x, y, text, guard}, drawn once all are placed
   for (const e of view.edges) {
-    const [x1, y1] = centre[e.from];
-    const [x2, y2] = centre[e.to];
     const g = el('g', { class: 'edge', 'data-testid': 'automaton-edge' });
-    let path;
-    let label;
-    if (e.from === e.to) {
-      // A loop over the box's top edge.
-      const top = y1 - BOX_H / 2;
-      path = `M ${x1 - 18} ${top} C ${x1 - 30} ${top - 34}, ${x1 + 30} ${top - 34}, ${x1 + 18} ${top}`;
-      label = [x1, top - 30];
-    } else {
-      // From the box's right edge to the target's left edge (or the facing edges).
-      const forward = x2 > x1;
-      const sx = forward ? x1 + BOX_W / 2 : x1;
-      const sy = forward ? y1 : y1 + (y2 > y1 ? BOX_H / 2 : -BOX_H / 2);
-      const tx = forward ? x2 - BOX_W / 2 : x2;
-      const ty = forward ? y2 : y2 + (y2 > y1 ? -BOX_H / 2 : BOX_H / 2);
-      const bend = forward ? 0 : 40;
-      const [cx, cy] = [(sx + tx) / 2 + bend, (sy + ty) / 2];
-      path = `M ${sx} ${sy} Q ${cx} ${cy} ${tx} ${ty}`;
-      // The k-th edge leaving a state writes its guard at the k-th place along it.
-      const k = leaving.get(e.from) ?? 0;
-      leaving.set(e.from, k + 1);
-      const t = LABEL_AT[k % LABEL_AT.length];
-      const at = (a, c, b) => (1 - t) * (1 - t) * a + 2 * (1 - t) * t * c + t * t * b;
-      label = [at(sx, cx, tx), at(sy, cy, ty) - 4];
-    }
+    const loop = e.from === e.to;
+    // The k-th edge leaving a state (a loop aside) writes its guard at the k-th place along it.
+    const k = leaving.get(e.from) ?? 0;
+    if (!loop) leaving.set(e.from, k + 1);
+    const { path, label } = edgeShape(centre[e.from], centre[e.to], loop, k);
     g.append(el('path', { d: path, class: 'edge-line', 'marker-end': 'url(#automaton-arrow)' }));
     placed.push({ x: label[0], y: label[1], text: cut(e.guard), guard: e.guard });
     edges.append(g);
@@ -143,8 +148,8 @@ export function drawAutomaton(container, view) {
   const [minX, minY] = [Math.min(0, ...drawn.map((b) => b.x0)), Math.min(0, ...drawn.map((b) => b.y0))];
   const [maxX, maxY] = [Math.max(width, ...drawn.map((b) => b.x1)), Math.max(height, ...drawn.map((b) => b.y1))];
   svg.setAttribute('viewBox', `${minX} ${minY} ${maxX - minX} ${maxY - minY}`);
-  svg.setAttribute('width', maxX - minX);
-  svg.setAttribute('height', maxY - minY);
+  svg.setAttribute('width', String(maxX - minX));
+  svg.setAttribute('height', String(maxY - minY));
 
   const boxes = view.states.map((s, i) => {
     const [cx, cy] = centre[i];

@@ -1,8 +1,12 @@
 // Small canvas charts for the training panel: line charts of per-update series and the
-// curriculum heatmap (tasks × tests, as the paper's Fig. 5). No dependencies.
+// curriculum heatmap (tasks × tests, as the paper's Fig. 5), in the page's colours (colours.js).
 
-const AXIS = '#8a93a1';
-const INK = '#1f2733';
+import { cssColour } from './colours.js';
+
+/** The axes and their labels, and the heatmap's level labels (web/style.css). */
+const axisColour = () => cssColour('--chart-axis');
+const inkColour = () => cssColour('--chart-ink');
+
 const PAD = { left: 44, right: 10, top: 12, bottom: 22 };
 
 /** Rounds a number for an axis label. */
@@ -102,8 +106,8 @@ export function drawLines(canvas, series, { yRange = null, xLabel = 'update' } =
   const px = (x) => PAD.left + ((x - xmin) / (xmax - xmin)) * w;
   const py = (y) => PAD.top + (1 - (y - ymin) / (ymax - ymin)) * h;
 
-  g.strokeStyle = AXIS;
-  g.fillStyle = AXIS;
+  g.strokeStyle = axisColour();
+  g.fillStyle = axisColour();
   g.lineWidth = 1;
   g.font = '11px system-ui, sans-serif';
   g.beginPath();
@@ -140,7 +144,7 @@ export function drawLines(canvas, series, { yRange = null, xLabel = 'update' } =
     }
   }
   if (empty) {
-    g.fillStyle = AXIS;
+    g.fillStyle = axisColour();
     g.textAlign = 'center';
     g.textBaseline = 'middle';
     g.fillText('no data yet', PAD.left + w / 2, PAD.top + h / 2);
@@ -226,10 +230,10 @@ export function drawHeatmap(canvas, heatmap) {
     const y = L.top + r * L.rowH;
     if (band.level !== level) {
       level = band.level;
-      g.fillStyle = INK;
+      g.fillStyle = inkColour();
       g.fillText(`level ${level}`, L.left - 6, y + L.rowH / 2);
       if (r > 0) {
-        g.strokeStyle = AXIS;
+        g.strokeStyle = axisColour();
         g.beginPath();
         g.moveTo(L.left - 50, y);
         g.lineTo(canvas.width, y);
@@ -241,7 +245,7 @@ export function drawHeatmap(canvas, heatmap) {
     L.bands.forEach((band, r) => {
       const { mean } = bandSuccess(test, band);
       if (mean === null) {
-        g.fillStyle = '#e6e8ec';
+        g.fillStyle = cssColour('--chart-untested');
       } else {
         const v = Math.round(20 + 235 * mean);
         g.fillStyle = `rgb(${v}, ${v}, ${Math.min(255, v + 20)})`;
@@ -250,7 +254,7 @@ export function drawHeatmap(canvas, heatmap) {
     });
   });
   if (!heatmap.tests.length) {
-    g.fillStyle = AXIS;
+    g.fillStyle = axisColour();
     g.textAlign = 'left';
     g.fillText('no test yet', L.left + 4, L.top + 8);
   }

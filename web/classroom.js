@@ -3,7 +3,7 @@
 // address that holds the page's state), and a lesson's "what to watch" note, shown in the card
 // the lesson is about and scrolled into view.
 
-const $ = (id) => document.getElementById(id);
+import { $ } from './dom.js';
 
 /**
  * Starts the classroom controls. `onChange()` runs when the presentation mode changes (the

@@ -3,6 +3,7 @@
 // another policy (the shipped Naive agent, or the training panel's), stepped with the view's
 // policy, and drawn with its own trail — so the paper's comparison of methods can be watched.
 
+import { statusWord } from './status-text.js';
 import { Trails } from './trails.js';
 
 /** The second agent (see the module comment). */
@@ -116,12 +117,12 @@ export class Rival {
   }
 
   /** One line on where the rival stands, or why it does not run. */
-  describe(statusText) {
+  describe() {
     if (!this.bytes) return '';
     if (this.problem) return `Beside it (${this.origin}): does not fit this world — ${this.problem}`;
     if (!this.active()) return '';
     const s = this.state;
     return `Beside it, the cyan ring: ${this.info.method} on ${this.info.obs}, ${this.origin} — `
-      + `step ${s.steps}, ${statusText[s.status] ?? s.status}`;
+      + `step ${s.steps}, ${statusWord(s.status)}`;
   }
 }

@@ -3,43 +3,58 @@
 // the wasm `ShardHelper` (crates/web/src/shards.rs), so a CPU run's minibatch is
 // differentiated on several cores at once.
 //
-// Messages in:  {type: 'config', config} (the run's TrainConfig as JSON)
-//               | {type: 'compute', id, bytes} (a shard's request)
-// Messages out: {type: 'ready'} | {type: 'error', message}
-//               | {type: 'done', id, bytes} (the shard's gradient) | {type: 'failed', id, message}
-//               | {type: 'panic', message}
+// Its messages, in (config, compute) and out (ready, error, done, failed, panic), are defined
+// in protocol.js.
 
 import init, { ShardHelper } from '../siams-web.js';
+import { TO_HELPER, fromHelper } from './protocol.js';
+
+/**
+ * Sends the training worker `message`, handing it the buffers in `transfer`.
+ *
+ * @param {import('./protocol.js').FromHelper} message
+ * @param {Transferable[]} [transfer]
+ */
+function post(message, transfer = []) {
+  self.postMessage(message, transfer);
+}
 
 // A Rust panic reaches the training worker, which stops the run and tells the page.
-self.siamsReportPanic = (message) => self.postMessage({ type: 'panic', message });
+self.siamsReportPanic = (message) => post(fromHelper.panic(message));
 
 const started = init({ module_or_path: new URL('../siams-web_bg.wasm', import.meta.url) });
 let helper = null;
 
+/**
+ * Handles one message of the training worker's.
+ *
+ * @param {import('./protocol.js').ToHelper} message
+ */
 async function handle(message) {
   await started;
-  switch (message.type) {
-    case 'config': {
+  const { type } = message;
+  switch (type) {
+    case TO_HELPER.CONFIG: {
       const made = ShardHelper.create(message.config);
-      if (!made.ok) return self.postMessage({ type: 'error', message: made.error.message });
+      if (!made.ok) return post(fromHelper.error(made.error.message));
       if (helper) helper.free();
       helper = made.helper;
-      return self.postMessage({ type: 'ready' });
+      return post(fromHelper.ready());
     }
-    case 'compute': {
-      if (!helper) return self.postMessage({ type: 'failed', id: message.id, message: 'the helper has no run' });
+    case TO_HELPER.COMPUTE: {
+      if (!helper) return post(fromHelper.failed(message.id, 'the helper has no run'));
       const answer = helper.compute(message.bytes);
-      if (answer instanceof Uint8Array) return self.postMessage({ type: 'done', id: message.id, bytes: answer }, [answer.buffer]);
-      return self.postMessage({ type: 'failed', id: message.id, message: answer.error.message });
+      if (answer instanceof Uint8Array) return post(fromHelper.done(message.id, answer), [answer.buffer]);
+      return post(fromHelper.failed(message.id, answer.error.message));
     }
     default:
-      return self.postMessage({ type: 'error', message: `the helper does not know the message ${message.type}` });
+      return post(fromHelper.error(`the helper does not know the message ${type}`));
   }
 }
 
 // One message at a time, in order.
 let queue = Promise.resolve();
+/** @param {MessageEvent<import('./protocol.js').ToHelper>} event */
 self.onmessage = (event) => {
-  queue = queue.then(() => handle(event.data)).catch((e) => self.postMessage({ type: 'error', message: String(e?.message ?? e) }));
+  queue = queue.then(() => handle(event.data)).catch((e) => post(fromHelper.error(String(e?.message ?? e))));
 };

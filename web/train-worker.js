@@ -1,15 +1,9 @@
 // The training worker: runs the wasm `Training` API (crates/web/src/worker.rs) off the page's
 // main thread, so training never blocks drawing or dragging.
 //
-// Messages in:  {type: 'create', config, backend, run?, maxHelpers?} (run: start training once
-//               created) | {type: 'resume', bytes, backend, maxHelpers?}
-//               | {type: 'run'} | {type: 'pause'} | {type: 'save'} | {type: 'budget', total}
-// Messages out: {type: 'ready', info, heatmap, helpers?} (helpers, for a new or loaded run: {count,
-//               reason?}, its helper workers and why none) | {type: 'running'} | {type: 'paused', info}
-//               | {type: 'update', metrics, done, info, newTests, helpers?} (newTests: the
-//               heatmap's new columns; helpers: {count: 0, reason} when a helper failed)
-//               | {type: 'policy', bytes}
-//               | {type: 'checkpoint', bytes} | {type: 'error', message} | {type: 'panic', message}
+// Its messages, in from the page (create, resume, run, pause, save, budget) and out to it
+// (ready, running, paused, update, policy, checkpoint, error, panic), are defined in
+// protocol.js, with those it exchanges with its helper workers.
 //
 // The page builds with stable file names (Trunk.toml: filehash = false), so the worker imports
 // the same wasm module as the page.
@@ -19,6 +13,7 @@
 // gradients in order, so the run's numbers are those it would have without them.
 
 import init, { Training, memory_bytes as memoryBytes } from '../siams-web.js';
+import { FROM_HELPER, TO_TRAINER, fromTrainer, toHelper } from './protocol.js';
 
 /** The most helper workers a run gets unless the message says otherwise. */
 const MAX_HELPERS = 15;
@@ -34,7 +29,7 @@ const POLICY_EVERY = 5;
 const POLICY_MIN_INTERVAL_MS = 1000;
 
 // A Rust panic in the worker reaches the page's banner through a message.
-self.siamsReportPanic = (message) => self.postMessage({ type: 'panic', message });
+self.siamsReportPanic = (message) => self.postMessage(fromTrainer.panic(message));
 // For the browser tests and the curious: the worker's wasm memory in bytes.
 self.siamsMemoryBytes = memoryBytes;
 
@@ -44,12 +39,19 @@ let running = false;
 let saveAfterStep = false;
 let budgetAfterStep = null;
 
+/**
+ * Sends the page `message`, handing it the buffers in `transfer`.
+ *
+ * @param {import('./protocol.js').FromTrainer} message
+ * @param {Transferable[]} [transfer]
+ */
 function post(message, transfer = []) {
   self.postMessage(message, transfer);
 }
 
+/** Tells the page what went wrong. */
 function fail(message) {
-  post({ type: 'error', message });
+  post(fromTrainer.error(message));
 }
 
 /** The checkpoint's bytes, or null after posting the error. */
@@ -63,21 +65,31 @@ async function checkpointBytes() {
 /** When the world view was last sent a policy (performance.now()). */
 let policySentAt = -Infinity;
 
+/** Sends the world view the run's policy now. */
 async function sendPolicy() {
   policySentAt = performance.now();
   const bytes = await checkpointBytes();
-  if (bytes) post({ type: 'policy', bytes }, [bytes.buffer]);
+  if (bytes) post(fromTrainer.policy(bytes), [bytes.buffer]);
 }
 
+/** Sends the page a checkpoint it asked for. */
 async function save() {
   const bytes = await checkpointBytes();
-  if (bytes) post({ type: 'checkpoint', bytes }, [bytes.buffer]);
+  if (bytes) post(fromTrainer.checkpoint(bytes), [bytes.buffer]);
 }
 
-/** The current run's helper workers: `{worker, pending: Map(id → {resolve, reject})}`. */
+/**
+ * A helper worker and its requests awaiting an answer.
+ *
+ * @typedef {{worker: Worker, pending: Map<number, {resolve: (bytes: Uint8Array) => void,
+ *   reject: (error: Error) => void}>}} Helper
+ */
+
+/** @type {Helper[]} The current run's helper workers. */
 let helpers = [];
 let nextRequest = 0;
 
+/** Ends the run's helper workers; their pending requests fail with `reason`. */
 function stopHelpers(reason = 'the run was replaced') {
   for (const helper of helpers) {
     helper.worker.terminate();
@@ -89,26 +101,34 @@ function stopHelpers(reason = 'the run was replaced') {
 /**
  * A helper worker for the run `config` (JSON).
  *
- * @returns {{helper: object, ready: Promise<object>}} the helper, and a promise that resolves
+ * @param {string} config
+ * @returns {{helper: Helper, ready: Promise<Helper>}} the helper, and a promise that resolves
  *   to it once it has built its policy.
  */
 function startHelper(config) {
   const worker = new Worker(new URL('./shard-worker.js', import.meta.url), { type: 'module' });
+  /** @type {Helper} */
   const helper = { worker, pending: new Map() };
   const failAll = (message) => {
     for (const { reject } of helper.pending.values()) reject(new Error(message));
     helper.pending.clear();
   };
+  /** The request `id` waits for its answer no more: its promise's callbacks, if it waited. */
+  const answer = (id) => {
+    const waiting = helper.pending.get(id);
+    helper.pending.delete(id);
+    return waiting;
+  };
   const ready = new Promise((resolve, reject) => {
+    /** @param {MessageEvent<import('./protocol.js').FromHelper>} event */
     worker.onmessage = ({ data }) => {
-      const waiting = helper.pending.get(data.id);
       switch (data.type) {
-        case 'ready': return resolve(helper);
-        case 'error': reject(new Error(data.message)); return failAll(data.message);
-        case 'done': helper.pending.delete(data.id); return waiting?.resolve(data.bytes);
-        case 'failed': helper.pending.delete(data.id); return waiting?.reject(new Error(data.message));
-        case 'panic':
-          post({ type: 'panic', message: data.message });
+        case FROM_HELPER.READY: return resolve(helper);
+        case FROM_HELPER.ERROR: reject(new Error(data.message)); return failAll(data.message);
+        case FROM_HELPER.DONE: return answer(data.id)?.resolve(data.bytes);
+        case FROM_HELPER.FAILED: return answer(data.id)?.reject(new Error(data.message));
+        case FROM_HELPER.PANIC:
+          post(fromTrainer.panic(data.message));
           return failAll(`a helper worker panicked: ${data.message}`);
         default: return undefined;
       }
@@ -119,18 +139,24 @@ function startHelper(config) {
       failAll(message);
     };
   });
-  worker.postMessage({ type: 'config', config });
+  worker.postMessage(toHelper.config(config));
   return { helper, ready };
 }
 
-/** Posts a shard's request to helper `k`; resolves with its answer's bytes. */
+/**
+ * Posts a shard's request to helper `k`; resolves with its answer's bytes.
+ *
+ * @param {number} k
+ * @param {Uint8Array} bytes
+ * @returns {Promise<Uint8Array>}
+ */
 function computeOn(k, bytes) {
   const helper = helpers[k];
   if (!helper) return Promise.reject(new Error(`there is no helper worker ${k}`));
   return new Promise((resolve, reject) => {
     const id = nextRequest++;
     helper.pending.set(id, { resolve, reject });
-    helper.worker.postMessage({ type: 'compute', id, bytes }, [bytes.buffer]);
+    helper.worker.postMessage(toHelper.compute(id, bytes), [bytes.buffer]);
   });
 }
 
@@ -170,18 +196,20 @@ async function adopt(result, maxHelpers = MAX_HELPERS) {
   if (training) training.free();
   training = result.training;
   const attached = await attachHelpers(result.info, maxHelpers);
-  post({ type: 'ready', info: result.info, heatmap: result.heatmap, helpers: attached });
+  post(fromTrainer.ready(result.info, result.heatmap, attached));
   await sendPolicy();
 }
 
+/** Sets the run's step budget to `total` and tells the page where the run stands. */
 function setBudget(total) {
   const r = training.set_total_steps(total);
-  if (r.ok) post({ type: 'ready', info: r.info, heatmap: r.heatmap });
+  if (r.ok) post(fromTrainer.ready(r.info, r.heatmap));
   else fail(r.error.message);
 }
 
+/** Trains update after update until paused, done or failed, then tells the page. */
 async function run() {
-  post({ type: 'running' });
+  post(fromTrainer.running());
   let info = null;
   while (running) {
     const r = await training.step();
@@ -193,7 +221,7 @@ async function run() {
     // A helper that failed cost the run its helpers: the trainer computes their shards now.
     const lost = r.helpers_lost ? { count: 0, reason: r.helpers_lost } : undefined;
     if (lost) stopHelpers(lost.reason);
-    post({ type: 'update', metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests, helpers: lost });
+    post(fromTrainer.update({ metrics: r.metrics, done: r.done, info: r.info, newTests: r.new_tests, helpers: lost }));
     const due = r.metrics.tests || r.metrics.update % POLICY_EVERY === 0;
     if (due && performance.now() - policySentAt >= POLICY_MIN_INTERVAL_MS) await sendPolicy();
     if (saveAfterStep) {
@@ -211,7 +239,7 @@ async function run() {
   }
   running = false;
   await sendPolicy();
-  post({ type: 'paused', info });
+  post(fromTrainer.paused(info));
 }
 
 /**
@@ -239,48 +267,55 @@ function start() {
   run().catch((e) => {
     running = false;
     fail(String(e?.message ?? e));
-    post({ type: 'paused', info: null });
+    post(fromTrainer.paused(null));
   });
 }
 
+/**
+ * Handles one message of the page's.
+ *
+ * @param {import('./protocol.js').ToTrainer} message
+ */
 async function handle(message) {
   await started;
-  switch (message.type) {
-    case 'create': {
+  const { type } = message;
+  switch (type) {
+    case TO_TRAINER.CREATE: {
       const [backend, reason] = await chooseBackend(message.backend);
       await adopt(await Training.create(JSON.stringify(message.config), backend, reason), message.maxHelpers);
       if (message.run && training) start();
       return undefined;
     }
-    case 'resume': {
+    case TO_TRAINER.RESUME: {
       const [backend, reason] = await chooseBackend(message.backend);
       return adopt(await Training.resume(message.bytes, backend, reason), message.maxHelpers);
     }
-    case 'run':
+    case TO_TRAINER.RUN:
       if (!training) return fail('there is no run to start');
       start();
       return undefined;
-    case 'pause':
+    case TO_TRAINER.PAUSE:
       running = false;
       return undefined;
-    case 'save':
+    case TO_TRAINER.SAVE:
       if (!training) return fail('there is no run to save');
       if (running) saveAfterStep = true;
       else await save();
       return undefined;
-    case 'budget':
+    case TO_TRAINER.BUDGET:
       if (!training) return undefined;
       if (running) budgetAfterStep = message.total;
       else setBudget(message.total);
       return undefined;
     default:
-      return fail(`the worker does not know the message ${message.type}`);
+      return fail(`the worker does not know the message ${type}`);
   }
 }
 
 // Messages are handled one after another ('run' right after 'create' must find the run); the
 // training loop itself runs beside the queue, so 'pause' and 'save' reach it.
 let queue = Promise.resolve();
+/** @param {MessageEvent<import('./protocol.js').ToTrainer>} event */
 self.onmessage = (event) => {
   queue = queue.then(() => handle(event.data)).catch((e) => fail(String(e?.message ?? e)));
 };

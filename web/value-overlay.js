@@ -4,6 +4,7 @@
 // computation and colours as `siams value-map`). It is recomputed when the task, a spec, the
 // policy or the arm's height changes, at most every `THROTTLE_MS` while a disc is dragged.
 
+import { cssColour } from './colours.js';
 import { areasKey } from './world-map.js';
 
 /** Cells along each side: the CLI's default for `state` policies, fewer for pixels (each
@@ -105,7 +106,7 @@ export class ValueOverlay {
       g.fillRect(cx - w / 2, cy - h / 2, w + 0.5, h + 0.5);
     });
     g.globalAlpha = 0.9;
-    g.strokeStyle = '#ffffff';
+    g.strokeStyle = cssColour('--map-value-arrow');
     g.lineWidth = 1;
     const reach = 0.8 * Math.min(w, h);
     for (const cell of map.cells) {

@@ -1,6 +1,16 @@
 // The world view's map: the world's state (crates/web's `WorldState`) drawn top-down — the
 // floor and walls, the value overlay, every detectable area with its required heading, the
 // landmarks, the trails, a second agent and the agent. world.js owns the state and the input.
+// Its colours are crates/env's (`state.colours`, each area's, each landmark's) but for the map's
+// own marks, which are the page's (colours.js).
+
+import { cssColour } from './colours.js';
+
+/** The labels' colour (web/style.css). */
+const labelColour = () => cssColour('--map-label');
+
+/** The outlines' colour of landmarks and the agent (web/style.css). */
+const outlineColour = () => cssColour('--map-outline');
 
 /** Every detectable area of `state` as text: equal exactly when no area moved or resized. */
 export function areasKey(state) {
@@ -61,7 +71,7 @@ function drawArea(g, t, a, colour) {
   g.globalAlpha = 1;
   g.lineWidth = a.is_next ? 3 : 1.5;
   g.setLineDash(a.is_next ? [] : [5, 4]);
-  g.strokeStyle = a.is_next ? '#ffffff' : colour;
+  g.strokeStyle = a.is_next ? cssColour('--map-next-outline') : colour;
   g.stroke();
   g.setLineDash([]);
   if (a.heading_deg !== null) {
@@ -69,14 +79,14 @@ function drawArea(g, t, a, colour) {
     const h = (a.heading_deg * Math.PI) / 180;
     const len = Math.min(r * 0.8, 40);
     const [ex, ey] = [cx + Math.cos(h) * len, cy - Math.sin(h) * len];
-    g.strokeStyle = '#1e1e1e';
+    g.strokeStyle = cssColour('--map-heading');
     g.lineWidth = 2;
     g.beginPath();
     g.moveTo(cx, cy);
     g.lineTo(ex, ey);
     g.stroke();
   }
-  g.fillStyle = '#101010';
+  g.fillStyle = labelColour();
   g.font = '11px system-ui, sans-serif';
   g.textAlign = 'center';
   g.fillText(a.proposition, cx, cy + r + 12);
@@ -92,11 +102,11 @@ function drawLandmark(g, t, l, state) {
   const w = Math.max(l.half_extents[0] * 2 * t.scale, 3);
   const h = Math.max(l.half_extents[1] * 2 * t.scale, 3);
   g.fillRect(-w / 2, -h / 2, w, h);
-  g.strokeStyle = '#202020';
+  g.strokeStyle = outlineColour();
   g.lineWidth = 1;
   g.strokeRect(-w / 2, -h / 2, w, h);
   g.restore();
-  g.fillStyle = '#101010';
+  g.fillStyle = labelColour();
   g.font = 'bold 12px system-ui, sans-serif';
   g.textAlign = 'center';
   const dx = state.env === 'nav' && l.name.length === 2 ? (l.centre[0] < 5 ? 16 : -16) : 0;
@@ -111,7 +121,7 @@ function drawAgent(g, t, state) {
     g.arc(cx, cy, state.agent_radius * t.scale, 0, 2 * Math.PI);
     g.fillStyle = state.colours.agent;
     g.fill();
-    g.strokeStyle = '#202020';
+    g.strokeStyle = outlineColour();
     g.stroke();
     const h = (state.heading_deg * Math.PI) / 180;
     g.beginPath();
@@ -122,9 +132,9 @@ function drawAgent(g, t, state) {
   } else {
     g.fillStyle = state.colours.agent;
     g.fillRect(cx - 5, cy - 5, 10, 10);
-    g.strokeStyle = '#202020';
+    g.strokeStyle = outlineColour();
     g.strokeRect(cx - 5, cy - 5, 10, 10);
-    g.fillStyle = '#101010';
+    g.fillStyle = labelColour();
     g.font = '11px system-ui, sans-serif';
     g.fillText(`z ${state.agent[2].toFixed(2)} m`, cx + 8, cy + 4);
   }

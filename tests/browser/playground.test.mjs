@@ -1,4 +1,4 @@
-// Playwright tests of the LTL playground (index.html, web/app.js) on the release build.
+// Playwright tests of the LTL playground (index.html, web/playground.js) on the release build.
 //
 // Run by `cargo xtask test`, or by hand: serve dist/ and
 // `SIAMS_URL=http://127.0.0.1:PORT/ node --test tests/browser/`.

@@ -34,7 +34,8 @@ pub fn page_tools(shell: &Shell) -> Result<()> {
 }
 
 /// Installs what `cargo xtask test` needs on top of [`page_tools`]: rustfmt, clippy, chromium,
-/// playwright-core, and Slurm with munge for the cluster test.
+/// the npm packages (playwright-core, axe-core, typescript), and Slurm with munge for the
+/// cluster test.
 pub fn test_tools(shell: &Shell) -> Result<()> {
     rust_components(shell)?;
     page_tools(shell)?;
@@ -208,11 +209,12 @@ fn apt_packages(
     Ok(())
 }
 
-/// The npm packages the browser tests use, each pinned in [`BROWSER_TESTS`]' `package.json`:
-/// Playwright's driver, and axe-core (the accessibility checks).
-const NPM_PACKAGES: [&str; 2] = ["playwright-core", "axe-core"];
+/// The npm packages the browser tests and the page's type check use, each pinned in
+/// [`BROWSER_TESTS`]' `package.json`: Playwright's driver, axe-core (the accessibility checks)
+/// and TypeScript (`tsc`, which type-checks the page's JS).
+const NPM_PACKAGES: [&str; 3] = ["playwright-core", "axe-core", "typescript"];
 
-/// Installs the browser tests' npm packages in [`BROWSER_TESTS`] (`npm ci` from the lock file)
+/// Installs the npm packages in [`BROWSER_TESTS`] (`npm ci` from the lock file)
 /// when one is missing or not the version `package.json` pins.
 fn npm_packages(shell: &Shell) -> Result<()> {
     let dir = shell.root().join(BROWSER_TESTS);

@@ -31,13 +31,14 @@ usage: cargo xtask <command>
 commands:
   serve   build the page (release) and serve it on http://127.0.0.1:8080
   test    run every check: fmt, clippy (native + wasm32), docs, cargo test, kernel tests
-          in wasm, page build, browser tests
+          in wasm, page JS types (tsc), page build, browser tests
   test-gpu  clippy siams with --features gpu and run its GPU test (lavapipe unless
           SIAMS_GPU_DEVICE names wgpu or vulkan); not part of `test`
   help    print this text
 
 Both commands first install what is missing (wasm32 target, wasm-bindgen-cli, trunk; for
-`test` also rustfmt/clippy, chromium and the npm package playwright-core).";
+`test` also rustfmt/clippy, chromium and the npm packages playwright-core, axe-core and
+typescript).";
 
 fn main() -> ExitCode {
     match run() {

@@ -27,6 +27,8 @@ enum Action {
     /// `cargo` with these arguments and clippy's configuration read from [`CLIPPY_WASM`]
     /// (`CLIPPY_CONF_DIR`).
     CargoWithWasmClippyConfig(&'static str),
+    /// The type check of the page's JS with each of [`TSC_CONFIGS`] (see [`page_types`]).
+    PageTypes,
     /// The release page build into `dist/` (see [`page::build_release`]).
     PageBuild,
     /// The Playwright tests against `dist/` (see [`browser_tests`]).
@@ -36,6 +38,13 @@ enum Action {
 /// The folder (from the workspace root) of the wasm32 clippy step's `clippy.toml`: what panics
 /// in wasm32 is disallowed there, and only there (see the file).
 const CLIPPY_WASM: &str = "crates/xtask/clippy-wasm";
+
+/// The configs of the page's JS type check (from the workspace root): web/*.js in a window's
+/// global scope, and the workers (web/train-worker.js, web/shard-worker.js) in a worker's.
+const TSC_CONFIGS: &[&str] = &["tsconfig.json", "tsconfig.workers.json"];
+
+/// Where `npm` puts TypeScript's `tsc` inside [`BROWSER_TESTS`].
+const TSC: &str = "node_modules/.bin/tsc";
 
 /// The checks, in the order they run.
 const STEPS: &[Step] = &[
@@ -78,6 +87,10 @@ const STEPS: &[Step] = &[
         ),
     },
     Step {
+        name: "page JS types (tsc --checkJs, web/*.js)",
+        action: Action::PageTypes,
+    },
+    Step {
         name: "page build (trunk build --release)",
         action: Action::PageBuild,
     },
@@ -102,6 +115,7 @@ impl Action {
                 cmd.env("CLIPPY_CONF_DIR", shell.root().join(CLIPPY_WASM));
                 shell.run(&mut cmd)
             }
+            Action::PageTypes => page_types(shell),
             Action::PageBuild => page::build_release(shell).map(drop),
             Action::BrowserTests => browser_tests(shell),
         }
@@ -177,6 +191,18 @@ pub fn run_gpu(shell: &Shell) -> Result<()> {
     shell
         .run(&mut shell.cmd("cargo", &test))
         .context("the GPU test failed")
+}
+
+/// Type-checks the page's JS as each of [`TSC_CONFIGS`] says (`checkJs`, nothing emitted), with
+/// the `tsc` that [`install::test_tools`] puts in [`BROWSER_TESTS`] ([`TSC`]), run in the
+/// workspace root: any type error fails the step.
+fn page_types(shell: &Shell) -> Result<()> {
+    let tsc = shell.root().join(BROWSER_TESTS).join(TSC);
+    let tsc = tsc.to_str().context("the path of tsc is not valid UTF-8")?;
+    for config in TSC_CONFIGS {
+        shell.run(&mut shell.cmd(tsc, &["-p", config]))?;
+    }
+    Ok(())
 }
 
 /// Serves `dist/` on a free port and runs the browser tests against it with
