@@ -13,6 +13,7 @@ import { guard } from './guard.js';
 import { startClassroom } from './classroom.js';
 import { renderLessons } from './lessons.js';
 import { PageLink } from './page-link.js';
+import { fillScenarioSelects } from './scenarios.js';
 import { startPlayground } from './playground.js';
 import { startTraining } from './train.js';
 import { startWorld } from './world.js';
@@ -32,6 +33,8 @@ function bindings() {
 function start(api) {
   // Each part writes the address through the link, which starts once they all have.
   const save = () => link.save();
+  // First: the world view and the training panel read their scenario select as they start.
+  fillScenarioSelects(api);
   const playground = startPlayground(api, { onChange: save });
   // Before the world view, which announces its first policy (siams-agent) to it.
   guard(() => startEmbedding(api));

@@ -5,6 +5,7 @@
 
 import { $ } from './dom.js';
 import { defaultChoice, shortestF32 } from './fields.js';
+import { scenarioNames } from './scenarios.js';
 import { MAX_SEED } from './world-session.js';
 
 /** The selects a link names: its key → the select's id. */
@@ -90,8 +91,8 @@ export class WorldLink {
   takeScenario(scenario, notes) {
     if (scenario === undefined) return;
     const { view } = this;
-    if (![...$('world-scenario').options].some((o) => o.value === scenario)) {
-      notes.push(`s = ${JSON.stringify(scenario)} is not a scenario (nav1, nav2, arm)`);
+    if (!scenarioNames().includes(scenario)) {
+      notes.push(`s = ${JSON.stringify(scenario)} is not a scenario (${scenarioNames().join(', ')})`);
       return;
     }
     view.driver.stop();

@@ -46,16 +46,19 @@ export async function launch({ webgpu = false, extraArgs = [] } = {}) {
  * Opens a new page at `url` and waits until the page reports `window.siamsReady === true`.
  *
  * @param {import('playwright-core').Browser} browser from `launch()`.
- * @param {{ hash?: string, autoplay?: boolean }} [options] `hash`: what follows the page's
- *   address (`#f=…`); `autoplay`: let the shipped agent start driving on arrival, as it does for
- *   a person (off by default, so a test's steps are its own: `window.siamsAutoplay = false`).
+ * @param {{ hash?: string, autoplay?: boolean, init?: () => void }} [options] `hash`: what
+ *   follows the page's address (`#f=…`); `autoplay`: let the shipped agent start driving on
+ *   arrival, as it does for a person (off by default, so a test's steps are its own:
+ *   `window.siamsAutoplay = false`); `init`: a function run in the page before its own scripts
+ *   (Playwright's `addInitScript`).
  * @returns {Promise<{ page: import('playwright-core').Page, errors: string[] }>} `errors` collects
  *   console messages of type 'error' and uncaught page errors, from before navigation on; a test
  *   usually ends with `assert.deepEqual(errors, [])`.
  */
-export async function openPage(browser, { hash = '', autoplay = false } = {}) {
+export async function openPage(browser, { hash = '', autoplay = false, init } = {}) {
   const page = await browser.newPage();
   if (!autoplay) await page.addInitScript(() => { window.siamsAutoplay = false; });
+  if (init) await page.addInitScript(init);
   const errors = [];
   page.on('console', (msg) => {
     if (msg.type() !== 'error') return;

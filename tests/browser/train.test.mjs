@@ -295,6 +295,45 @@ test('the form\'s defaults are crates/web\'s: every field shows the run Rust des
   await page.close();
 });
 
+test('the page shows what crates/web exports: a scenario label and a form default changed in the export change the page', async () => {
+  // Trunk publishes the wasm exports as window.wasmBindings; this wraps them as they arrive,
+  // changing two facts the page must take from Rust and nowhere else.
+  const init = () => {
+    let wrapped;
+    Object.defineProperty(window, 'wasmBindings', {
+      configurable: true,
+      get: () => wrapped,
+      set: (exports) => {
+        wrapped = {
+          ...exports,
+          scenarios: () => exports.scenarios().map((s) => ({ ...s, label: `${s.label}, as changed` })),
+          train_form_defaults: (scenario) => {
+            const made = exports.train_form_defaults(scenario);
+            if (made.ok) made.config.ppo.envs = 13;
+            return made;
+          },
+        };
+      },
+    });
+  };
+  const { page, errors } = await openPage(browser, { init });
+  const shown = await page.evaluate(() => ({
+    rust: window.wasmBindings.scenarios(),
+    world: [...document.getElementById('world-scenario').options].map((o) => [o.value, o.text]),
+    train: [...document.getElementById('train-scenario').options].map((o) => [o.value, o.text]),
+  }));
+  const want = shown.rust.map((s) => [s.name, s.label]);
+  assert.deepEqual(want.map(([name]) => name), ['nav1', 'nav2', 'arm']);
+  assert.ok(want.every(([, label]) => label.endsWith(', as changed')));
+  assert.deepEqual(shown.world, want, 'the world\'s select');
+  assert.deepEqual(shown.train, want, 'the training panel\'s select');
+  assert.equal(await page.getByTestId('train-envs').inputValue(), '13');
+  await page.getByTestId('train-scenario').selectOption('arm');
+  assert.equal(await page.getByTestId('train-envs').inputValue(), '13', 'and for every scenario');
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
 test('the arm\'s σ select applies to the arm only, and a run takes LTL2Action\'s bounded head from it', async () => {
   const { page, errors } = await openPage(browser);
   const sigma = page.getByTestId('train-gaussian-std');

@@ -143,6 +143,12 @@ pub fn train_form_defaults(scenario: &str) -> JsValue {
     result_js(train::form_defaults(scenario).map(|config| Defaults { config }))
 }
 
+/// Every scenario for the page's selects: `[{name, label}]`, in `Scenario::ALL`'s order.
+#[wasm_bindgen]
+pub fn scenarios() -> JsValue {
+    to_js(&presentation::scenario_choices())
+}
+
 /// The playground's preset formulas: `[{label, formula}]`.
 #[wasm_bindgen]
 pub fn presets() -> JsValue {

@@ -4,7 +4,7 @@
 //! restates none of them.
 
 use serde::Serialize;
-use siams_env::{Action, arm, nav};
+use siams_env::{Action, Scenario, arm, nav};
 use siams_spec::{SpecKind, SymbolSpec};
 
 /// The playground's presets: a label and a formula (one in LTL2Action's prefix form).
@@ -49,6 +49,36 @@ pub fn presets() -> Vec<Preset> {
     PRESETS
         .iter()
         .map(|&(label, formula)| Preset { label, formula })
+        .collect()
+}
+
+/// A scenario as the page's selects list it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioChoice {
+    /// Its name (`nav1`, `nav2`, `arm`): the option's value, the link's `s`, the config's.
+    pub name: &'static str,
+    /// What the selects show.
+    pub label: &'static str,
+}
+
+/// What the page calls `scenario`.
+pub fn scenario_label(scenario: Scenario) -> &'static str {
+    match scenario {
+        Scenario::Nav1 => "Navigation 1 (4 symbols)",
+        Scenario::Nav2 => "Navigation 2 (letters twice)",
+        Scenario::Arm => "Arm inspection (3 symbols)",
+    }
+}
+
+/// Every scenario, in [`Scenario::ALL`]'s order, for the page's selects (the world's and the
+/// training panel's).
+pub fn scenario_choices() -> Vec<ScenarioChoice> {
+    Scenario::ALL
+        .iter()
+        .map(|&s| ScenarioChoice {
+            name: s.name(),
+            label: scenario_label(s),
+        })
         .collect()
 }
 

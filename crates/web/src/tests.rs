@@ -341,3 +341,21 @@ fn prefix_form_input_is_accepted() {
         "F reach_redbox & (!check_letter_left U reach_bluebox)"
     );
 }
+
+#[test]
+fn the_scenario_choices_are_every_scenario_once_with_its_own_label() {
+    let choices = crate::presentation::scenario_choices();
+    assert_eq!(choices.len(), siams_env::Scenario::ALL.len());
+    for (choice, scenario) in choices.iter().zip(siams_env::Scenario::ALL) {
+        assert_eq!(
+            choice.name.parse::<siams_env::Scenario>().unwrap(),
+            scenario
+        );
+    }
+    let labels: std::collections::BTreeSet<_> = choices.iter().map(|c| c.label).collect();
+    assert_eq!(
+        labels.len(),
+        choices.len(),
+        "labels tell the scenarios apart"
+    );
+}

@@ -119,8 +119,8 @@ pub struct SessionInfo {
 /// scenario named `scenario`: [`TrainConfig::default()`] for it with every scenario default
 /// resolved (its step budget, entropy bonus and FiLM layers, [`TrainConfig::resolved`]), on the
 /// `state` observation — the page's one choice of its own, since pixels train at a few hundred
-/// steps a second on a CPU. The form's fields and selects are filled from it (web/train-form.js), so
-/// no default of a config is written in the page.
+/// steps a second on a CPU. The form's fields and selects are filled from it
+/// (web/train-form.js), so no default of a config is written in the page.
 pub fn form_defaults(scenario: &str) -> Result<TrainConfig, WebError> {
     let scenario: siams_env::Scenario = scenario.parse()?;
     Ok(TrainConfig {
