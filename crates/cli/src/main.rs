@@ -44,6 +44,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
+use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand};
 use siams_env::Scenario;
 use siams_env::view::View;
@@ -117,9 +118,8 @@ enum Command {
 /// defaults); a flag not given leaves the file's value.
 #[derive(Debug, Args)]
 struct TrainArgs {
-    /// The scenario: nav1 (4 symbols), nav2 (each letter twice) or arm (inspection) [default:
-    /// nav1].
-    #[arg(long)]
+    /// The scenario [default: nav1].
+    #[arg(long, value_parser = scenario_parser())]
     scenario: Option<Scenario>,
     /// The task-conditioning method: siams, naive, care or soft-module [default: siams].
     #[arg(long)]
@@ -374,11 +374,18 @@ enum EnvCommand {
     Obs(ObsArgs),
 }
 
+/// `--scenario`'s values: every scenario's name, from [`Scenario::ALL`] (clap lists them in
+/// the help and names them when a value is not one).
+fn scenario_parser() -> impl clap::builder::TypedValueParser<Value = Scenario> {
+    clap::builder::PossibleValuesParser::new(Scenario::ALL.map(Scenario::name))
+        .try_map(|name| name.parse::<Scenario>())
+}
+
 /// The arguments of `siams env obs`.
 #[derive(Debug, Args)]
 struct ObsArgs {
-    /// The scenario: nav1, nav2 or arm.
-    #[arg(long, default_value = "nav1")]
+    /// The scenario.
+    #[arg(long, default_value = "nav1", value_parser = scenario_parser())]
     scenario: Scenario,
     /// The reset seed (start pose and, without --formula, the task).
     #[arg(long, default_value_t = 0)]
@@ -397,8 +404,8 @@ struct ObsArgs {
 /// The arguments of `siams env render`.
 #[derive(Debug, Args)]
 struct RenderArgs {
-    /// The scenario: nav1, nav2 (the navigation room) or arm (the inspection task).
-    #[arg(long, default_value = "nav1")]
+    /// The scenario: nav1 and nav2 are the navigation room, arm the inspection task.
+    #[arg(long, default_value = "nav1", value_parser = scenario_parser())]
     scenario: Scenario,
     /// The reset seed (start pose).
     #[arg(long, default_value_t = 0)]
