@@ -215,10 +215,15 @@ function bandSuccess(test, band) {
 
 /**
  * Draws the curriculum heatmap: `heatmap.tasks` (rows, with their level) × `heatmap.tests`
- * (columns, each with `success[row]`, null where untested). Brightness is the success rate;
- * a band of tasks shows the mean of its tested ones.
+ * (columns, each with `success[row]`, null where untested), in `colours` (crates/web's
+ * `success_colours`: the success rate on Fig. 5's ramp, and the untested grey); a band of tasks
+ * shows the mean of its tested ones.
+ *
+ * @param {HTMLCanvasElement} canvas
+ * @param {import('./protocol.js').Heatmap} heatmap
+ * @param {{ramp: string[], untested: string}} colours
  */
-export function drawHeatmap(canvas, heatmap) {
+export function drawHeatmap(canvas, heatmap, colours) {
   const g = canvas.getContext('2d');
   g.clearRect(0, 0, canvas.width, canvas.height);
   const L = heatLayout(canvas, heatmap);
@@ -244,12 +249,9 @@ export function drawHeatmap(canvas, heatmap) {
   heatmap.tests.slice(L.firstTest).forEach((test, c) => {
     L.bands.forEach((band, r) => {
       const { mean } = bandSuccess(test, band);
-      if (mean === null) {
-        g.fillStyle = cssColour('--chart-untested');
-      } else {
-        const v = Math.round(20 + 235 * mean);
-        g.fillStyle = `rgb(${v}, ${v}, ${Math.min(255, v + 20)})`;
-      }
+      g.fillStyle = mean === null
+        ? colours.untested
+        : colours.ramp[Math.round(Math.min(1, Math.max(0, mean)) * (colours.ramp.length - 1))];
       g.fillRect(L.left + c * L.cell, L.top + r * L.rowH, L.cell - 1, L.rowH - 1);
     });
   });

@@ -45,9 +45,14 @@ export function historyPoint(metrics) {
 
 /** The panel's charts and heatmap (see the module comment). */
 export class TrainCharts {
-  /** @param {() => ChartData} data what the charts show now. */
-  constructor(data) {
+  /**
+   * @param {() => ChartData} data what the charts show now.
+   * @param {{ramp: string[], untested: string}} heatColours Fig. 5's colours, crates/web's
+   *   (`success_colours`): the CLI's figure and the panel colour a cell alike.
+   */
+  constructor(data, heatColours) {
     this.data = data;
+    this.heatColours = heatColours;
     /** The animation frame that draws the charts, or null. */
     this.frame = null;
     /** Whether the charts miss something a message brought. */
@@ -109,7 +114,7 @@ export class TrainCharts {
     ], { yRange: [0, 1] });
     drawLines($('train-chart-return'), [{ points: pts('ret'), colour: cssColour('--chart-return') }]);
     drawLines($('train-chart-sps'), [{ points: pts('sps'), colour: cssColour('--chart-sps') }]);
-    drawHeatmap($('train-heatmap'), heatmap);
+    drawHeatmap($('train-heatmap'), heatmap, this.heatColours);
     const sample = heatmap.tasks_per_level;
     $('train-heat-sample').textContent = [
       sample ? `Each test runs a fresh sample of ${sample} tasks per level it covers, drawn from all of their tasks alike (the paper tests all; siams samples here to keep tests short).` : '',

@@ -62,7 +62,10 @@ class TrainPanel {
     this.loading = false;
     /** @type {number | undefined} For the browser tests: at most this many helpers (unset: the worker's limit). */
     this.maxHelpers = undefined;
-    this.charts = new TrainCharts(() => ({ history: this.history, heatmap: this.heatmap }));
+    this.charts = new TrainCharts(
+      () => ({ history: this.history, heatmap: this.heatmap }),
+      api.success_colours(),
+    );
     this.forgetRun();
   }
 

@@ -1,6 +1,6 @@
-//! Colours: the categorical palette, the continuous codes of the scatter figures and the value
-//! map's ramp. Plain data, no drawing: the page colours its own Fig. 6 and value overlay with
-//! the same rules as the CLI's files.
+//! Colours: the categorical palette, the continuous codes of the scatter figures, and the ramp
+//! of the value map and of Fig. 5's success cells. Plain data, no drawing: the page colours its
+//! own Fig. 5, Fig. 6 and value overlay with the same rules as the CLI's files.
 
 use serde::{Deserialize, Serialize};
 
@@ -116,9 +116,27 @@ pub fn value_colour(value: f64, lowest: f64, highest: f64) -> Result<Rgb, Report
     value_ramp(position)
 }
 
+/// The colour of a heatmap cell whose task was not tested (Fig. 5's, in the CLI's figure and
+/// the page's panel).
+pub const UNTESTED: Rgb = Rgb(217, 217, 217);
+
+/// Fig. 5's colour of a cell: its success rate on [`value_ramp`] (dark at 0, bright at 1), or
+/// [`UNTESTED`] for `None`. Errors on a non-finite rate.
+pub fn success_colour(success: Option<f64>) -> Result<Rgb, ReportError> {
+    success.map_or(Ok(UNTESTED), value_ramp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn success_is_coloured_on_the_value_ramp_and_untested_cells_grey() {
+        assert_eq!(success_colour(Some(1.0)).unwrap(), Rgb(253, 231, 37));
+        assert_eq!(success_colour(Some(0.5)).unwrap(), value_ramp(0.5).unwrap());
+        assert_eq!(success_colour(None).unwrap(), UNTESTED);
+        assert!(success_colour(Some(f64::NAN)).is_err());
+    }
 
     #[test]
     fn the_value_ramp_is_viridis_from_dark_to_bright() {

@@ -58,7 +58,10 @@ pub mod figures;
 pub mod pca;
 pub mod stats;
 
-pub use colour::{PALETTE, Rgb, hue_brightness, hue_ramp, palette, value_colour, value_ramp};
+pub use colour::{
+    PALETTE, Rgb, UNTESTED, hue_brightness, hue_ramp, palette, success_colour, value_colour,
+    value_ramp,
+};
 pub use error::ReportError;
 #[cfg(feature = "figures")]
 pub use figures::{

@@ -143,6 +143,14 @@ pub fn train_form_defaults(scenario: &str) -> JsValue {
     result_js(train::form_defaults(scenario).map(|config| Defaults { config }))
 }
 
+/// Fig. 5's colours for the training panel's heatmap, as the CLI's figure has them: `{ramp,
+/// untested}`, `ramp[i]` the colour of a success rate of `i / 255` (`#rrggbb`), `untested` that
+/// of a cell not tested.
+#[wasm_bindgen]
+pub fn success_colours() -> JsValue {
+    to_js(&presentation::success_colours())
+}
+
 /// Every scenario for the page's selects: `[{name, label}]`, in `Scenario::ALL`'s order.
 #[wasm_bindgen]
 pub fn scenarios() -> JsValue {

@@ -52,6 +52,34 @@ pub fn presets() -> Vec<Preset> {
         .collect()
 }
 
+/// How many steps the page's success ramp has ([`success_colours`]): a rate is shown at the
+/// nearest of `0, 1/255, …, 1`.
+pub const SUCCESS_STEPS: usize = 256;
+
+/// Fig. 5's colours for the page ([`siams_report::success_colour`], sampled).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SuccessColours {
+    /// `ramp[i]`: the colour of a success rate of `i / (SUCCESS_STEPS − 1)`.
+    pub ramp: Vec<String>,
+    /// A cell not tested.
+    pub untested: String,
+}
+
+/// The success ramp at [`SUCCESS_STEPS`] rates and the colour of an untested cell.
+pub fn success_colours() -> SuccessColours {
+    let last = (SUCCESS_STEPS - 1) as f64;
+    SuccessColours {
+        ramp: (0..SUCCESS_STEPS)
+            .map(|i| {
+                siams_report::success_colour(Some(i as f64 / last))
+                    .unwrap_or(siams_report::UNTESTED)
+                    .hex()
+            })
+            .collect(),
+        untested: siams_report::UNTESTED.hex(),
+    }
+}
+
 /// A scenario as the page's selects list it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScenarioChoice {

@@ -359,3 +359,21 @@ fn the_scenario_choices_are_every_scenario_once_with_its_own_label() {
         "labels tell the scenarios apart"
     );
 }
+
+#[test]
+fn the_pages_success_colours_are_the_figures() {
+    let colours = crate::presentation::success_colours();
+    assert_eq!(colours.ramp.len(), crate::presentation::SUCCESS_STEPS);
+    assert_eq!(
+        colours.ramp[0],
+        siams_report::value_ramp(0.0).unwrap().hex()
+    );
+    assert_eq!(colours.ramp[255], "#fde725");
+    assert_eq!(
+        colours.ramp[128],
+        siams_report::success_colour(Some(128.0 / 255.0))
+            .unwrap()
+            .hex()
+    );
+    assert_eq!(colours.untested, siams_report::UNTESTED.hex());
+}

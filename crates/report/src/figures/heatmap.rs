@@ -13,9 +13,6 @@ pub const MAX_LABELLED_ROWS: usize = 30;
 /// Row labels longer than this many characters are shortened.
 const LABEL_CHARS: usize = 36;
 
-/// The colour of a cell that was not tested.
-const UNTESTED: RGBColor = RGBColor(217, 217, 217);
-
 /// The heatmap's data: one [`HeatmapLevel`] per curriculum level.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Heatmap {
@@ -66,11 +63,11 @@ impl HeatmapLevel {
     }
 }
 
-fn success_colour(v: Option<f64>) -> RGBColor {
-    match v {
-        Some(v) => ViridisRGB::get_color(v.clamp(0.0, 1.0)),
-        None => UNTESTED,
-    }
+/// A cell's colour (the figure's data is validated: its rates are finite).
+fn cell_colour(v: Option<f64>) -> RGBColor {
+    crate::colour::success_colour(v)
+        .unwrap_or(crate::colour::UNTESTED)
+        .to_plotters()
 }
 
 impl Figure for Heatmap {
@@ -234,9 +231,9 @@ impl Heatmap {
             let (l, r) = level.column_span(j);
             let mut start = 0;
             while start < n {
-                let colour = success_colour(level.cells[start][j]);
+                let colour = cell_colour(level.cells[start][j]);
                 let mut end = start + 1;
-                while end < n && success_colour(level.cells[end][j]) == colour {
+                while end < n && cell_colour(level.cells[end][j]) == colour {
                     end += 1;
                 }
                 // Tasks start..end occupy y from n − end − 0.5 to n − start − 0.5.
@@ -255,9 +252,12 @@ impl Heatmap {
 fn draw_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> Result<(), ReportError> {
     let (_, h) = area.dim_in_pixel();
     let (top, rest) = area.split_vertically(h.saturating_sub(40).min(360));
-    draw_colour_bar_on(&top, "success", (0.0, 1.0), |t| Ok(success_colour(Some(t))))?;
-    rest.draw(&Rectangle::new([(8, 6), (22, 20)], UNTESTED.filled()))
-        .map_err(draw_err)?;
+    draw_colour_bar_on(&top, "success", (0.0, 1.0), |t| Ok(cell_colour(Some(t))))?;
+    rest.draw(&Rectangle::new(
+        [(8, 6), (22, 20)],
+        crate::colour::UNTESTED.to_plotters().filled(),
+    ))
+    .map_err(draw_err)?;
     rest.draw(&Text::new("not tested", (26, 7), (FONT, 11)))
         .map_err(draw_err)?;
     Ok(())
