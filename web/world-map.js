@@ -17,6 +17,9 @@ export function areasKey(state) {
   return JSON.stringify(state.areas.map((a) => [a.proposition, a.centre, a.radius, a.heading_deg]));
 }
 
+/** A landmark this close to the floor's left or right edge (m) is on a side wall. */
+const SIDE_WALL_M = 0.5;
+
 /**
  * Where the world of `state` lies on the canvas `map`: its scale (canvas pixels per metre) and the
  * conversions between floor points and canvas pixels.
@@ -109,7 +112,10 @@ function drawLandmark(g, t, l, state) {
   g.fillStyle = labelColour();
   g.font = 'bold 12px system-ui, sans-serif';
   g.textAlign = 'center';
-  const dx = state.env === 'nav' && l.name.length === 2 ? (l.centre[0] < 5 ? 16 : -16) : 0;
+  // A sign on a side wall (the letters) has its name drawn towards the middle of the floor.
+  const [x0, , x1] = state.bounds;
+  const onSideWall = Math.min(l.centre[0] - x0, x1 - l.centre[0]) < SIDE_WALL_M;
+  const dx = onSideWall ? (l.centre[0] < (x0 + x1) / 2 ? 16 : -16) : 0;
   g.fillText(l.name, cx + dx, cy - 8);
 }
 
