@@ -1,5 +1,6 @@
-// The training panel's form: the TrainConfig it describes, its defaults (crates/web's for the
-// scenario, `train_form_defaults`; the page's own for the workers field), a loaded run's
+// The training panel's form: the TrainConfig it describes — its fields, their config paths and
+// its selects' options are crates/web's (`train_form_fields`), as are its defaults for the
+// scenario (`train_form_defaults`; the page's own for the workers field) —, a loaded run's
 // configuration put back into it, which of its fields a run in progress still takes, and its
 // part of the page's link (`train.NAME` for the control `train-NAME`).
 
@@ -7,24 +8,35 @@ import { $ } from './dom.js';
 import { defaultChoice, readNumber, shortestF32 } from './fields.js';
 
 /**
- * The form's numeric fields: id → [path in the TrainConfig, whether it is a whole number]. Their
- * defaults, and the selects', are crates/web's (`train_form_defaults`), never written here.
+ * A control of the form that sets a TrainConfig field, as crates/web describes it
+ * (`train_form_fields`, crates/web/src/train_form.rs): its path in the config, what it takes
+ * (a select's options are the config's values with their labels), whether it may stay empty
+ * (the trainer then uses the scenario's default) and the one scenario it applies to.
  *
- * @type {Record<string, [string[], boolean]>}
+ * @typedef {{control: string, path: string[], value: {kind: 'whole' | 'real' | 'choice',
+ *   options?: {value: string, label: string}[]}, optional: boolean, scenario: string | null}}
+ *   FormField
  */
-const NUMBERS = {
-  'train-seed': [['seed'], true],
-  'train-envs': [['ppo', 'envs'], true],
-  'train-steps': [['ppo', 'steps'], true],
-  'train-lr': [['ppo', 'lr'], false],
-  'train-epochs': [['ppo', 'epochs'], true],
-  'train-minibatch': [['ppo', 'minibatch_size'], true],
-  'train-workers': [['ppo', 'shards'], true],
-  'train-entropy': [['ppo', 'entropy_coef'], false],
-  'train-test-every': [['test', 'every_updates'], true],
-  'train-test-episodes': [['test', 'episodes_per_task'], true],
-  'train-total': [['total_steps'], true],
-};
+
+/** @type {FormField[]} The form's fields, crates/web's: set by describeTrainForm. */
+let FIELDS = [];
+
+/** The field of the control `id`, if it sets a config field. */
+const fieldOf = (id) => FIELDS.find((f) => f.control === id);
+
+/**
+ * Takes the form's fields from crates/web and fills its selects with their options (the
+ * scenario select is scenarios.js's). Called once, before the form is read or written.
+ *
+ * @param {any} api the wasm exports.
+ */
+export function describeTrainForm(api) {
+  FIELDS = api.train_form_fields();
+  for (const { control, value } of FIELDS) {
+    if (value.kind !== 'choice') continue;
+    $(control).replaceChildren(...value.options.map((o) => new Option(o.label, o.value)));
+  }
+}
 
 /**
  * The CPU workers a pixel run gets unless the form says otherwise: one per core (the training
@@ -38,25 +50,11 @@ const PIXEL_WORKERS = Math.max(1, Math.min(navigator.hardwareConcurrency || 1, 4
 /** Form fields a run in progress still takes: its step budget, and how often it is drawn. */
 const CHANGEABLE = new Set(['train-total', 'train-draw-every']);
 
-/** Form fields that may stay empty: the trainer then uses the scenario's default. */
-const OPTIONAL = new Set(['train-entropy']);
-
-/** The form's selects that hold a TrainConfig field: id → the field. */
-const CHOICES = {
-  'train-method': 'method',
-  'train-curriculum': 'curriculum',
-  'train-obs': 'obs',
-  'train-gaussian-std': 'gaussian_std',
-};
-
 /** The field whose default is the page's own, not the config's (followWorkersDefault). */
 const PAGE_DEFAULT = new Set(['train-workers']);
 
-/** Form fields of some scenarios only (disabled, and not sent, for the others). */
-const SCENARIO_ONLY = { 'train-gaussian-std': 'arm' };
-
-/** Whether the form field `id` applies to `scenario`. */
-const appliesTo = (id, scenario) => (SCENARIO_ONLY[id] ?? scenario) === scenario;
+/** Whether the form control `id` applies to `scenario` (disabled, and not sent, elsewhere). */
+const appliesTo = (id, scenario) => (fieldOf(id)?.scenario ?? scenario) === scenario;
 
 /** The form's controls: its selects and fields. */
 const formControls = () => [.../** @type {NodeListOf<HTMLSelectElement | HTMLInputElement>} */ (
@@ -78,25 +76,24 @@ function valueAt(config, path) {
  */
 export function configFromForm() {
   const scenario = $('train-scenario').value;
-  /** @type {import('./protocol.js').TrainConfig} */
-  const config = {
-    scenario,
-    method: $('train-method').value,
-    curriculum: $('train-curriculum').value,
-    obs: $('train-obs').value,
-    ppo: {},
-    test: {},
-  };
-  if (appliesTo('train-gaussian-std', scenario)) config.gaussian_std = $('train-gaussian-std').value;
-  for (const [id, [path, whole]] of Object.entries(NUMBERS)) {
-    const input = $(id);
-    // An empty optional field leaves the scenario's default to the trainer.
-    if (OPTIONAL.has(id) && input.value.trim() === '' && !input.validity.badInput) continue;
-    const read = readNumber(input, { whole, min: 0 });
-    if (!read.ok) throw new Error(read.message);
+  /** @type {any} */
+  const config = { scenario, ppo: {}, test: {} };
+  for (const { control, path, value, optional } of FIELDS) {
+    if (!appliesTo(control, scenario)) continue;
+    const input = $(control);
+    let read;
+    if (value.kind === 'choice') {
+      read = input.value;
+    } else {
+      // An empty optional field leaves the scenario's default to the trainer.
+      if (optional && input.value.trim() === '' && !input.validity.badInput) continue;
+      const number = readNumber(input, { whole: value.kind === 'whole', min: 0 });
+      if (!number.ok) throw new Error(number.message);
+      read = number.value;
+    }
     let at = config;
-    for (const key of path.slice(0, -1)) at = at[key];
-    at[path[path.length - 1]] = read.value;
+    for (const key of path.slice(0, -1)) at = at[key] ??= {};
+    at[path[path.length - 1]] = read;
   }
   return config;
 }
@@ -108,13 +105,11 @@ export function configFromForm() {
  */
 export function formFromConfig(config) {
   $('train-scenario').value = config.scenario;
-  $('train-method').value = config.method;
-  $('train-curriculum').value = config.curriculum;
-  $('train-obs').value = config.obs;
-  $('train-gaussian-std').value = config.gaussian_std ?? 'state_independent';
-  for (const [id, [path]] of Object.entries(NUMBERS)) {
+  for (const { control, path, value } of FIELDS) {
     const at = valueAt(config, path);
-    if (at !== undefined) $(id).value = String(at);
+    // A config without a choice's field has its default, the first option (the arm's σ head).
+    if (value.kind === 'choice') $(control).value = at ?? value.options[0].value;
+    else if (at !== undefined) $(control).value = String(at);
   }
 }
 
@@ -135,23 +130,22 @@ export function followScenarioDefaults(api) {
   const result = api.train_form_defaults($('train-scenario').value);
   if (!result.ok) throw new Error(result.error.message);
   const { config } = result;
-  for (const [id, [path]] of Object.entries(NUMBERS)) {
-    if (PAGE_DEFAULT.has(id)) continue;
+  for (const { control, path, value: kind, optional } of FIELDS) {
+    if (PAGE_DEFAULT.has(control)) continue;
     const value = valueAt(config, path);
-    const input = $(id);
-    if (OPTIONAL.has(id)) {
+    if (value === undefined) continue; // a field of another scenario
+    const input = $(control);
+    if (kind.kind === 'choice') {
+      const untouched = input.value === defaultChoice(input);
+      for (const option of input.options) option.defaultSelected = option.value === value;
+      if (untouched) input.value = value;
+    } else if (optional) {
       input.placeholder = `default: ${String(shortestF32(value))}`;
-      continue;
+    } else {
+      const untouched = input.value === input.defaultValue;
+      input.defaultValue = String(value);
+      if (untouched) input.value = input.defaultValue;
     }
-    const untouched = input.value === input.defaultValue;
-    input.defaultValue = String(value);
-    if (untouched) input.value = input.defaultValue;
-  }
-  for (const [id, key] of Object.entries(CHOICES)) {
-    const select = $(id);
-    const untouched = select.value === defaultChoice(select);
-    for (const option of select.options) option.defaultSelected = option.value === config[key];
-    if (untouched) select.value = config[key];
   }
   followWorkersDefault();
 }
@@ -226,8 +220,9 @@ function takeChoice(el, key, value) {
 function takeNumber(el, key, value) {
   const before = el.value;
   el.value = value;
-  const read = readNumber(el, { whole: NUMBERS[el.id]?.[1] ?? false, min: 0 });
-  if (read.ok || (OPTIONAL.has(el.id) && value.trim() === '')) return null;
+  const field = fieldOf(el.id);
+  const read = readNumber(el, { whole: field?.value.kind === 'whole', min: 0 });
+  if (read.ok || (field?.optional && value.trim() === '')) return null;
   el.value = before;
   return `${key}: ${read.message}`;
 }

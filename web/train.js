@@ -12,19 +12,20 @@ import { FROM_TRAINER, toTrainer } from './protocol.js';
 import { TrainCharts, historyPoint } from './train-charts.js';
 import { downloadCheckpoint, listenForCheckpointFiles } from './train-checkpoints.js';
 import {
-  applyFormLink, configFromForm, enableForm, followScenarioDefaults, followWorkersDefault,
-  formFromConfig, formLinkFields,
+  applyFormLink, configFromForm, describeTrainForm, enableForm, followScenarioDefaults,
+  followWorkersDefault, formFromConfig, formLinkFields,
 } from './train-form.js';
 
 /** @typedef {import('./protocol.js').FromTrainer} FromTrainer */
 
 /**
- * Starts the training panel; `api` is crates/web's wasm exports (the form's defaults).
+ * Starts the training panel; `api` is crates/web's wasm exports (the form's fields and defaults).
  *
  * @returns {{linkFields(): [string, string][], applyLink(fields: Map<string, string>): string[]}}
  *   the form's part of the page's link.
  */
 export function startTraining(api) {
+  describeTrainForm(api);
   const panel = new TrainPanel(api);
   panel.listen();
   window.siamsTrain = panel.testHooks();

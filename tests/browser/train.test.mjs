@@ -295,7 +295,7 @@ test('the form\'s defaults are crates/web\'s: every field shows the run Rust des
   await page.close();
 });
 
-test('the page shows what crates/web exports: a scenario label and a form default changed in the export change the page', async () => {
+test('the page shows what crates/web exports: a scenario label, a method label and a form default changed in the export change the page', async () => {
   // Trunk publishes the wasm exports as window.wasmBindings; this wraps them as they arrive,
   // changing two facts the page must take from Rust and nowhere else.
   const init = () => {
@@ -307,6 +307,10 @@ test('the page shows what crates/web exports: a scenario label and a form defaul
         wrapped = {
           ...exports,
           scenarios: () => exports.scenarios().map((s) => ({ ...s, label: `${s.label}, as changed` })),
+          train_form_fields: () => exports.train_form_fields().map((f) => (f.control !== 'train-method' ? f : {
+            ...f,
+            value: { ...f.value, options: f.value.options.map((o) => ({ ...o, label: `${o.label}, as changed` })) },
+          })),
           train_form_defaults: (scenario) => {
             const made = exports.train_form_defaults(scenario);
             if (made.ok) made.config.ppo.envs = 13;
@@ -321,12 +325,17 @@ test('the page shows what crates/web exports: a scenario label and a form defaul
     rust: window.wasmBindings.scenarios(),
     world: [...document.getElementById('world-scenario').options].map((o) => [o.value, o.text]),
     train: [...document.getElementById('train-scenario').options].map((o) => [o.value, o.text]),
+    methods: window.wasmBindings.train_form_fields().find((f) => f.control === 'train-method').value.options,
+    methodSelect: [...document.getElementById('train-method').options].map((o) => [o.value, o.text]),
   }));
   const want = shown.rust.map((s) => [s.name, s.label]);
   assert.deepEqual(want.map(([name]) => name), ['nav1', 'nav2', 'arm']);
   assert.ok(want.every(([, label]) => label.endsWith(', as changed')));
   assert.deepEqual(shown.world, want, 'the world\'s select');
   assert.deepEqual(shown.train, want, 'the training panel\'s select');
+  assert.deepEqual(shown.methodSelect, shown.methods.map((o) => [o.value, o.label]), 'the method select');
+  assert.deepEqual(shown.methods.map((o) => o.value), ['siams', 'care', 'naive', 'soft_module']);
+  assert.ok(shown.methods.every((o) => o.label.endsWith(', as changed')));
   assert.equal(await page.getByTestId('train-envs').inputValue(), '13');
   await page.getByTestId('train-scenario').selectOption('arm');
   assert.equal(await page.getByTestId('train-envs').inputValue(), '13', 'and for every scenario');

@@ -51,6 +51,11 @@ pub enum ObsMode {
     State,
 }
 
+impl ObsMode {
+    /// Every observation mode: `state` first (the fast one), then the paper's `pixels`.
+    pub const ALL: [ObsMode; 2] = [ObsMode::State, ObsMode::Pixels];
+}
+
 /// Why the `features` observation is refused wherever it is named.
 pub const FEATURES_REMOVED: &str = "the `features` observation was removed: it held the next \
      symbol's detectable area (bearing, distance, inside flag, heading), which gives the \

@@ -108,6 +108,11 @@ pub enum GaussianStd {
     Bounded,
 }
 
+impl GaussianStd {
+    /// Every head: the default first.
+    pub const ALL: [GaussianStd; 2] = [GaussianStd::StateIndependent, GaussianStd::Bounded];
+}
+
 impl std::fmt::Display for GaussianStd {
     /// Its name in a config: `state_independent` or `bounded`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

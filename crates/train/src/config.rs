@@ -115,6 +115,15 @@ pub enum CurriculumKind {
     None,
 }
 
+impl CurriculumKind {
+    /// Every strategy: the paper's symbol-number curriculum first, then its two ablations.
+    pub const ALL: [CurriculumKind; 3] = [
+        CurriculumKind::Symbol,
+        CurriculumKind::Anti,
+        CurriculumKind::None,
+    ];
+}
+
 impl std::str::FromStr for CurriculumKind {
     type Err = String;
 

@@ -41,6 +41,7 @@ pub mod presentation;
 pub mod shards;
 pub mod trace;
 pub mod train;
+pub mod train_form;
 pub mod view3d;
 #[cfg(target_arch = "wasm32")]
 pub mod worker;
@@ -141,6 +142,13 @@ pub fn train_form_defaults(scenario: &str) -> JsValue {
         config: siams_train::TrainConfig,
     }
     result_js(train::form_defaults(scenario).map(|config| Defaults { config }))
+}
+
+/// The training form's fields: `[{control, path, value: {kind: "whole" | "real" | "choice",
+/// options?: [{value, label}]}, optional, scenario}]` ([`train_form::train_form_fields`]).
+#[wasm_bindgen]
+pub fn train_form_fields() -> JsValue {
+    to_js(&train_form::train_form_fields())
 }
 
 /// Fig. 5's colours for the training panel's heatmap, as the CLI's figure has them: `{ramp,
