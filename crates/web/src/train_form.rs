@@ -184,7 +184,7 @@ mod tests {
                         assert!(
                             options
                                 .iter()
-                                .any(|o| Value::from(o.value.clone()) == *value),
+                                .any(|o| value.as_str() == Some(o.value.as_str())),
                             "{}: the default {value} is an option",
                             field.control
                         );

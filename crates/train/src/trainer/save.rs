@@ -23,7 +23,7 @@ use crate::checkpoint::{Parts, RngState, TrainerState, decode, encode, read_conf
 use crate::weights::{load_weights, weights_bytes};
 
 impl Trainer {
-    /// The whole training state as bytes (see the module docs for the layout); every tensor
+    /// The whole training state as bytes (the layout: [`crate::checkpoint`]); every tensor
     /// read is async.
     pub async fn checkpoint(&self) -> Result<Vec<u8>, TrainError> {
         let config = serde_json::to_vec(&self.config)
