@@ -180,7 +180,7 @@ test('a link with bad fields names each, and the rest is restored', async () => 
     'spec.check_letter_left = 9,0,1: ',
     'd = 9 is outside [1, 4]',
     'train.envs: Environments: "2.5" is not a whole number',
-    'train.method = "dqn" is not one of siams, naive, care, soft_module',
+    'train.method = "dqn" is not one of siams, care, naive, soft_module',
     '"colour" is not a field of a siams link',
   ]) assert.ok(note.includes(part), `${part} in: ${note}`);
   const state = await page.evaluate(() => window.siamsWorld.state());
