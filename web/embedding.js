@@ -7,6 +7,7 @@
 
 import { $ } from './dom.js';
 import { EmbeddingPlot } from './embedding-plot.js';
+import { onPageEvent } from './events.js';
 import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 
@@ -93,8 +94,8 @@ export function startEmbedding(api) {
 
   plot.listen();
   run.addEventListener('click', () => guard(() => (collecting ? finish('Stopped early: the figure shows the episodes collected.') : start())));
-  addEventListener('siams-agent', (/** @type {CustomEvent} */ event) => guard(() => {
-    agent = event.detail;
+  onPageEvent('agent', (detail) => guard(() => {
+    agent = detail;
     renderButtons();
     describe();
   }));

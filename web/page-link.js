@@ -6,6 +6,7 @@
 // shows and copies the link or the world's command lines.
 
 import { $ } from './dom.js';
+import { onPageEvent } from './events.js';
 import { guard } from './guard.js';
 import { linkNote, readLink, writeLink } from './link.js';
 
@@ -76,7 +77,7 @@ export class PageLink {
     // The event's own address, not `location.hash`: the page's pending write of its state into
     // the address (save) may run between the navigation and this event, and would undo it.
     addEventListener('hashchange', (event) => guard(() => this.open(new URL(event.newURL).hash)));
-    addEventListener('siams-link', () => this.save());
+    onPageEvent('link', () => this.save());
     for (const id of ['world', 'train']) $(id).addEventListener('change', () => this.save());
     $('copy-link').addEventListener('click', () => guard(() => {
       clearTimeout(this.timer);

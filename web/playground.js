@@ -5,6 +5,7 @@
 // world view (world.js) takes as its task.
 
 import { $ } from './dom.js';
+import { announce } from './events.js';
 import { showAnalysis, showParseError } from './formula-analysis.js';
 import { guard } from './guard.js';
 import { Progression } from './progression.js';
@@ -66,7 +67,7 @@ export function startPlayground(api, { onChange }) {
     setStale(false);
     showAnalysis(a);
     if (a.formula !== progression.formula && progression.set(source)) {
-      dispatchEvent(new CustomEvent('siams-formula', { detail: source }));
+      announce('formula', source);
     }
     preset.value = presets.some(([, f]) => f === source) ? source : '';
     onChange();

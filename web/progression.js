@@ -5,6 +5,7 @@
 
 import { drawAutomaton } from './automaton.js';
 import { $ } from './dom.js';
+import { onPageEvent } from './events.js';
 import { guard } from './guard.js';
 import { statusLine } from './status-text.js';
 
@@ -113,9 +114,9 @@ export class Progression {
       $('step-error').hidden = true;
       this.renderNow();
     }));
-    addEventListener('siams-world', (/** @type {CustomEvent} */ event) => guard(() => {
-      if (event.detail.formula === this.worldFormula) return;
-      this.worldFormula = event.detail.formula;
+    onPageEvent('world', (detail) => guard(() => {
+      if (detail.formula === this.worldFormula) return;
+      this.worldFormula = detail.formula;
       this.highlight();
     }));
   }

@@ -6,6 +6,7 @@
 // scenario (`siams-scenario` events).
 
 import { $ } from './dom.js';
+import { announce, onPageEvent } from './events.js';
 import { readNumber } from './fields.js';
 import { guard } from './guard.js';
 import { FROM_TRAINER, toTrainer } from './protocol.js';
@@ -181,7 +182,7 @@ class TrainPanel {
         if (!$('train-status').textContent.startsWith('done')) this.setStatus(`paused (${this.info?.updates ?? 0} updates)`);
         break;
       case FROM_TRAINER.POLICY:
-        dispatchEvent(new CustomEvent('siams-policy', { detail: m.bytes }));
+        announce('policy', m.bytes);
         break;
       case FROM_TRAINER.CHECKPOINT:
         this.takeCheckpoint(m.bytes);
@@ -348,8 +349,8 @@ class TrainPanel {
     listenForCheckpointFiles((name, bytes) => this.load(name, bytes), (message) => this.showError(message));
     this.charts.listenToHover();
     // Until a run exists, the panel trains for the scenario the world view shows.
-    addEventListener('siams-scenario', (/** @type {CustomEvent} */ event) => guard(() => {
-      if (!this.info) $('train-scenario').value = event.detail;
+    onPageEvent('scenario', (scenario) => guard(() => {
+      if (!this.info) $('train-scenario').value = scenario;
       followScenarioDefaults(api);
       this.renderButtons();
     }));

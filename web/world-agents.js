@@ -6,6 +6,7 @@
 
 import { describePolicy, shippedPolicy } from './agents.js';
 import { $ } from './dom.js';
+import { announce } from './events.js';
 import { guard } from './guard.js';
 
 /** The policies of the view's two agents (see the module comment). */
@@ -149,5 +150,5 @@ function showPolicy(label, about = '') {
 
 /** Tells the page (the Fig. 6 card) which policy drives the agent: `{bytes, label}` or null. */
 function announceAgent(agent) {
-  dispatchEvent(new CustomEvent('siams-agent', { detail: agent }));
+  announce('agent', agent);
 }

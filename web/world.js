@@ -14,6 +14,7 @@
 
 import { $ } from './dom.js';
 import { downloadFile } from './download.js';
+import { announce, onPageEvent } from './events.js';
 import { readNumber, roundTo } from './fields.js';
 import { guard } from './guard.js';
 import { Rival } from './rival.js';
@@ -83,8 +84,8 @@ class WorldCard {
   /** Draws the state after a change: map, camera, trace, status and specs; announces it. */
   render() {
     const { state } = this.session;
-    dispatchEvent(new CustomEvent('siams-world', { detail: { formula: state.formula, status: state.status } }));
-    dispatchEvent(new CustomEvent('siams-link'));
+    announce('world', { formula: state.formula, status: state.status });
+    announce('link');
     this.trails.observe(state);
     guard(() => this.rival.sync(state));
     $('world-rival-status').textContent = this.rival.describe();
@@ -152,7 +153,7 @@ class WorldCard {
     $('world-scenario').value = scenario;
     this.arm.ensure();
     this.agents.attach();
-    dispatchEvent(new CustomEvent('siams-scenario', { detail: scenario }));
+    announce('scenario', scenario);
   }
 
   /** Has the world follow the formula `source`, in another scenario when only that one has its propositions. */
@@ -227,8 +228,8 @@ class WorldCard {
       const file = `${JSON.stringify(specFile(session.state), null, 2)}\n`;
       downloadFile(file, `siams-specs-${session.state.scenario}.json`, 'application/json');
     });
-    addEventListener('siams-formula', (/** @type {CustomEvent} */ event) => guard(() => this.setTask(event.detail)));
-    addEventListener('siams-policy', (/** @type {CustomEvent} */ event) => guard(() => agents.takePanelPolicy(event.detail)));
+    onPageEvent('formula', (formula) => guard(() => this.setTask(formula)));
+    onPageEvent('policy', (bytes) => guard(() => agents.takePanelPolicy(bytes)));
   }
 
   /** For the browser tests and the curious: the state, the camera's checksum and more. */
