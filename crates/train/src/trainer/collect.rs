@@ -94,27 +94,23 @@ impl Trainer {
         }
         self.envs.step(env_actions)?;
         self.rollout.rewards.extend_from_slice(self.envs.rewards());
-        let done: Vec<bool> = self
-            .envs
-            .terminated()
-            .iter()
-            .zip(self.envs.truncated())
-            .map(|(a, b)| *a || *b)
-            .collect();
+        // This step's episode ends, written straight into the rollout (no buffer a step).
+        let first = self.rollout.dones.len();
+        let ends = self.envs.terminated().iter().zip(self.envs.truncated());
+        self.rollout.dones.extend(ends.map(|(a, b)| *a || *b));
         for summary in self.envs.drain_finished() {
             ended.count += 1;
             ended.return_sum += summary.episode_return;
             ended.successes += usize::from(summary.success);
         }
         if self.curriculum.kind == CurriculumKind::Anti {
-            for (e, &done) in done.iter().enumerate() {
+            for (e, &done) in self.rollout.dones[first..].iter().enumerate() {
                 if done && let Some(env) = self.envs.env_mut(e) {
                     let source = self.curriculum.task_source(env, &mut self.rng);
                     env.set_task_source(source);
                 }
             }
         }
-        self.rollout.dones.extend_from_slice(&done);
         Ok(())
     }
 
